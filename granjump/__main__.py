@@ -1,0 +1,5 @@
+import sys
+
+from granjump.cli import main
+
+sys.exit(main())
