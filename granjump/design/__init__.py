@@ -1,1 +1,195 @@
-"""granjump.design"""
+"""The study design: the configuration expanded into runs, each with its id and parameters.
+
+The configuration (``config/config.yaml``) declares a default design point and *sweeps*, each
+varying one parameter away from the default; :func:`expand_design` turns it into the list
+of runs. A run is a plain ``dict``::
+
+    {"run_id": "zeta22.5_H0.35_d4_mu0.5_e0.5", "design_point": "zeta22.5_H0.35_d4_mu0.5_e0.5",
+     "zeta_deg": 22.5, "H_m": 0.35, "d_m": 0.04, "mu": 0.5, "e": 0.5, "seed": 1,
+     "sweeps": ("slope",)}
+
+Run ids follow DESIGN.md: ``zeta{ζ}_H{H}_d{d in cm}_mu{μ}_e{e}``, each number written in its
+shortest exact form, with ``_s{seed}`` appended for a repeat at a seed other than the base
+seed. The id alone gives back the swept parameters (:func:`parse_run_id`).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from granjump.errors import InputError
+
+#: The swept parameters, in run-id order (slope in degrees, the rest in SI units).
+PARAMETERS: tuple[str, ...] = ("zeta_deg", "H_m", "d_m", "mu", "e")
+
+#: Significant digits kept when a value is converted for an id (the diameter, m -> cm),
+#: so that 0.03 m is written "3" and not "3.0000000000000004".
+ID_SIGNIFICANT_DIGITS = 12
+
+_NUMBER = r"[0-9]+(?:\.[0-9]+)?"
+_ID_TEMPLATE = "zeta{zeta}_H{H}_d{d}_mu{mu}_e{e}(?:_s{seed})?"
+
+#: A regular expression matching every run id, for Snakemake's ``wildcard_constraints``.
+RUN_ID_REGEX = _ID_TEMPLATE.format(zeta=_NUMBER, H=_NUMBER, d=_NUMBER, mu=_NUMBER, e=_NUMBER, seed="[0-9]+")
+
+_ID_PATTERN = re.compile(
+    "^" + _ID_TEMPLATE.format(**{name: f"(?P<{name}>{_NUMBER})" for name in ("zeta", "H", "d", "mu", "e")},
+                              seed="(?P<seed>[0-9]+)") + "$"
+)
+
+_CM_PER_M = 100
+
+
+def format_number(value: float) -> str:
+    """The shortest exact decimal form of ``value``: ``20.0 -> "20"``, ``0.35 -> "0.35"``."""
+    value = float(value)
+    if not math.isfinite(value) or value < 0:
+        raise InputError(f"a run parameter must be a finite non-negative number, got {value!r}")
+    value = float(f"{value:.{ID_SIGNIFICANT_DIGITS}g}")
+    if value.is_integer():
+        return str(int(value))
+    text = repr(value)
+    if "e" in text:  # repr switches to exponents below 1e-4; ids never use them
+        text = f"{value:.{ID_SIGNIFICANT_DIGITS}f}".rstrip("0")
+    return text
+
+
+def run_id(params: Mapping[str, Any], base_seed: int | None = None) -> str:
+    """The run id of ``params`` (keys ``zeta_deg``, ``H_m``, ``d_m``, ``mu``, ``e``; optional ``seed``).
+
+    The seed is written as ``_s{seed}`` unless it is missing, None, or equal to ``base_seed``.
+    """
+    missing = [key for key in PARAMETERS if key not in params]
+    if missing:
+        raise InputError(f"run parameters lack {', '.join(missing)}")
+    text = (
+        f"zeta{format_number(params['zeta_deg'])}_H{format_number(params['H_m'])}"
+        f"_d{format_number(params['d_m'] * _CM_PER_M)}_mu{format_number(params['mu'])}"
+        f"_e{format_number(params['e'])}"
+    )
+    seed = params.get("seed")
+    if seed is not None and seed != base_seed:
+        text += f"_s{int(seed)}"
+    return text
+
+
+def parse_run_id(text: str) -> dict[str, Any]:
+    """The parameters a run id names: ``zeta_deg``, ``H_m``, ``d_m`` (in m), ``mu``, ``e``, ``seed``.
+
+    ``seed`` is None for an id without ``_s{seed}``: that run uses the configuration's base seed.
+    Raises :class:`granjump.errors.InputError` for a string that is not a run id.
+    """
+    match = _ID_PATTERN.match(text)
+    if match is None:
+        raise InputError(
+            f"{text!r} is not a run id; expected zeta{{deg}}_H{{m}}_d{{cm}}_mu{{mu}}_e{{e}}[_s{{seed}}],"
+            " e.g. zeta20_H0.35_d4_mu0.5_e0.5"
+        )
+    try:
+        params = {
+            "zeta_deg": float(match["zeta"]),
+            "H_m": float(match["H"]),
+            "d_m": float(match["d"]) / _CM_PER_M,
+            "mu": float(match["mu"]),
+            "e": float(match["e"]),
+        }
+    except ValueError as err:
+        raise InputError(f"{text!r} is not a run id: {err}") from None
+    params["seed"] = int(match["seed"]) if match["seed"] is not None else None
+    return params
+
+
+def effective_config(config: Mapping[str, Any], preset: str | None = None) -> dict[str, Any]:
+    """The configuration with a preset applied (``preset`` or, if None, ``config["preset"]``).
+
+    A preset's ``sweeps`` replace the configuration's sweeps; its ``defaults``, ``seeds`` and
+    ``scene`` are merged key by key over the configuration's.
+    """
+    merged = copy.deepcopy(dict(config))
+    name = preset if preset is not None else merged.get("preset")
+    if not name:
+        return merged
+    presets = merged.get("presets") or {}
+    if name not in presets:
+        raise InputError(f"preset {name!r} is not defined; choose one of {', '.join(presets) or '(none)'}")
+    chosen = presets[name]
+    if "sweeps" in chosen:
+        merged["sweeps"] = copy.deepcopy(chosen["sweeps"])
+    for section in ("defaults", "seeds", "scene"):
+        if section in chosen:
+            merged[section] = {**(merged.get(section) or {}), **copy.deepcopy(chosen[section])}
+    merged["preset"] = name
+    return merged
+
+
+def scene_overrides(config: Mapping[str, Any], preset: str | None = None) -> dict[str, Any]:
+    """The scene settings the simulation should use: ``scene`` with the preset's ``scene`` over it."""
+    return dict(effective_config(config, preset).get("scene") or {})
+
+
+def expand_design(config: Mapping[str, Any], preset: str | None = None) -> list[dict[str, Any]]:
+    """Every run of the design, in order: the default point first, then each sweep's new points.
+
+    A design point reached by several sweeps runs once and lists them all in ``sweeps``; with
+    ``seeds.count`` = n each point runs at seeds base, base+1, ..., base+n-1.
+    """
+    cfg = effective_config(config, preset)
+    defaults = {key: float(cfg["defaults"][key]) for key in PARAMETERS}
+    seeds = cfg.get("seeds") or {}
+    base_seed = int(seeds.get("base", 1))
+    count = int(seeds.get("count", 1))
+    if count < 1:
+        raise InputError(f"seeds.count = {count} must be at least 1")
+
+    points: dict[str, dict[str, Any]] = {}
+
+    def add(point: dict[str, float], sweep: str) -> None:
+        key = run_id(point)
+        if key in points:
+            if sweep not in points[key]["sweeps"]:
+                points[key]["sweeps"] += (sweep,)
+        else:
+            points[key] = {**point, "sweeps": (sweep,)}
+
+    add(defaults, "default")
+    for name, sweep in (cfg.get("sweeps") or {}).items():
+        parameter = sweep["parameter"]
+        if parameter not in PARAMETERS:
+            raise InputError(f"sweep {name!r} varies {parameter!r}; choose one of {', '.join(PARAMETERS)}")
+        fixed = {key: float(value) for key, value in (sweep.get("set") or {}).items()}
+        unknown = sorted(set(fixed) - set(PARAMETERS))
+        if unknown:
+            raise InputError(f"sweep {name!r} sets unknown parameters {', '.join(unknown)}")
+        for value in sweep["values"]:
+            add({**defaults, **fixed, parameter: float(value)}, name)
+
+    runs = []
+    for point_id, point in points.items():
+        for seed in range(base_seed, base_seed + count):
+            runs.append({
+                "run_id": run_id({**point, "seed": seed}, base_seed=base_seed),
+                "design_point": point_id,
+                **{key: point[key] for key in PARAMETERS},
+                "seed": seed,
+                "sweeps": point["sweeps"],
+            })
+    return runs
+
+
+def load_config(path: str | Path) -> dict[str, Any]:
+    """Read a YAML configuration file."""
+    import yaml
+
+    try:
+        with open(path, encoding="utf-8") as handle:
+            config = yaml.safe_load(handle)
+    except OSError as err:
+        raise InputError(f"cannot read the configuration {path}: {err.strerror}") from None
+    if not isinstance(config, dict):
+        raise InputError(f"the configuration {path} is not a YAML mapping")
+    return config

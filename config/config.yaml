@@ -1,0 +1,84 @@
+# granjump study design: Méjean, Faug & Einav (Powders and Grains 2017), Table 1.
+#
+# The paper gives the defaults, the ranges and the count (53 runs) but not the values.
+# The sweep values below are OUR RECONSTRUCTION of its design, chosen to span the stated
+# ranges; change a list or add a sweep and `granjump design` shows the new table.
+#
+# Every key is described (type, range, unit) in workflow/schemas/config.schema.yaml.
+# Numbers: always write a decimal point or an exponent with its sign (1.0e+4, not 1.0e4),
+# otherwise YAML 1.1 reads them as strings.
+
+# The default design point; every sweep varies one parameter away from it.
+defaults:
+  zeta_deg: 20.0      # incline slope, degrees
+  H_m: 0.35           # gate opening, m
+  d_m: 0.04           # nominal grain diameter, m (run ids write it in cm)
+  mu: 0.5             # grain-grain friction coefficient
+  e: 0.5              # normal restitution coefficient
+
+# One sweep varies `parameter` over `values`, the others at their default, or at `set`.
+# The default point is always part of the design; a point in several sweeps runs once.
+sweeps:
+  slope:                       # Fig. 4-5, and Fig. 7 (H = 0.35 m)
+    parameter: zeta_deg
+    values: [15.0, 17.5, 20.0, 22.5, 25.0, 27.5, 30.0, 32.5, 35.0, 37.5, 40.0]
+  slope_wide_opening:          # Fig. 7 (H = 0.70 m)
+    parameter: zeta_deg
+    values: [15.0, 17.5, 20.0, 22.5, 25.0, 27.5, 30.0, 32.5, 35.0, 37.5, 40.0]
+    set: {H_m: 0.70}
+  opening:                     # Fig. 3 (H = 0.5 m) and Fig. 6
+    parameter: H_m
+    values: [0.40, 0.45, 0.50, 0.55, 0.60, 0.80, 0.90, 1.00, 1.10]
+  diameter:
+    parameter: d_m
+    values: [0.01, 0.02, 0.03, 0.05, 0.06]
+  friction:                    # Fig. 4b
+    parameter: mu
+    values: [0.05, 0.1, 0.2, 0.25, 0.3, 0.4, 0.6, 0.75, 1.0]
+  restitution:
+    parameter: e
+    values: [0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0]
+
+# Repeats: each design point runs with `count` seeds, base, base+1, ...; the run at the
+# base seed keeps the plain id, the others get `_s{seed}`. With count > 1 the summary and
+# the figures carry the spread over seeds (mean and standard deviation).
+seeds:
+  base: 1
+  count: 1
+
+# Overrides of the scene's settings, passed to `granjump simulate` (which validates them).
+scene: {}
+
+# The preset chosen with `--config preset=quick`; null runs the full design.
+preset: null
+
+presets:
+  quick:
+    description: >-
+      Four runs (the default, and one each varying slope, opening and friction) with a
+      shorter measuring phase; the same rules and figures, for CI and a first look.
+    sweeps:
+      slope:
+        parameter: zeta_deg
+        values: [25.0]
+      opening:
+        parameter: H_m
+        values: [0.50]
+      friction:
+        parameter: mu
+        values: [0.3]
+    scene: {}
+
+# Cluster and scheduler requests, estimated per run from the scene's cost model
+# (granjump.chute.estimate_cost: grains x steps).
+resources:
+  particle_steps_per_s: 2.0e+6     # one core's throughput, from `granjump bench`, particle-steps/s
+  runtime_safety_factor: 2.0       # margin on the estimated wall time
+  runtime_min_minutes: 5           # floor of a run's runtime request, minutes
+  mem_mb_base: 500                 # interpreter, Numba, NetCDF, MB
+  mem_mb_per_particle: 0.01        # sampling buffers and fields, MB per grain
+
+# Figures.
+figures:
+  profiles_case: {zeta_deg: 20.0, H_m: 0.50}   # Fig. 3: the opening sweep's H = 0.5 m run
+  lab_points: config/lab/faug2015.csv          # Faug et al. (2015) laboratory points
