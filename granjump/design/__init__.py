@@ -193,3 +193,25 @@ def load_config(path: str | Path) -> dict[str, Any]:
     if not isinstance(config, dict):
         raise InputError(f"the configuration {path} is not a YAML mapping")
     return config
+
+
+#: Columns of the design table (``results/design.csv``), in order.
+DESIGN_COLUMNS: tuple[str, ...] = ("run_id", "design_point", *PARAMETERS, "seed", "sweeps")
+
+
+def design_rows(runs: list[Mapping[str, Any]]) -> list[list[str]]:
+    """The design table's rows as text: numbers shortest-exact, sweeps joined by ``+``."""
+    return [[str(run["run_id"]), str(run["design_point"]), *(format_number(run[key]) for key in PARAMETERS),
+             str(run["seed"]), "+".join(run["sweeps"])] for run in runs]
+
+
+def write_design_table(runs: list[Mapping[str, Any]], path: str | Path) -> None:
+    """Write the runs as a CSV table with :data:`DESIGN_COLUMNS`."""
+    import csv
+
+    from granjump.provenance import atomic_output
+
+    with atomic_output(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(DESIGN_COLUMNS)
+        writer.writerows(design_rows(runs))

@@ -7,10 +7,8 @@ import csv
 import json
 import sys
 
-from granjump.design import PARAMETERS, expand_design, load_config
+from granjump.design import DESIGN_COLUMNS, design_rows, expand_design, load_config
 from granjump.design.validation import validate_config
-
-_COLUMNS = ("run_id", *PARAMETERS, "seed", "sweeps")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -27,11 +25,6 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _rows(runs: list[dict]) -> list[list[str]]:
-    return [[str(run["run_id"]), *(f"{run[key]:g}" for key in PARAMETERS), str(run["seed"]), "+".join(run["sweeps"])]
-            for run in runs]
-
-
 def main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     config = load_config(args.config)
@@ -43,11 +36,11 @@ def main(argv: list[str]) -> int:
         print(json.dumps([{**run, "sweeps": list(run["sweeps"])} for run in runs], indent=1))
     elif args.format == "csv":
         writer = csv.writer(sys.stdout, lineterminator="\n")
-        writer.writerow(_COLUMNS)
-        writer.writerows(_rows(runs))
+        writer.writerow(DESIGN_COLUMNS)
+        writer.writerows(design_rows(runs))
     else:
-        rows = [list(_COLUMNS), *_rows(runs)]
-        widths = [max(len(row[i]) for row in rows) for i in range(len(_COLUMNS))]
+        rows = [list(DESIGN_COLUMNS), *design_rows(runs)]
+        widths = [max(len(row[i]) for row in rows) for i in range(len(DESIGN_COLUMNS))]
         for row in rows:
             print("  ".join(cell.ljust(width) for cell, width in zip(row, widths)).rstrip())
         print(f"{len(runs)} runs")

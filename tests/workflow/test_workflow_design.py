@@ -103,6 +103,6 @@ def test_a_bad_value_is_named_in_one_line(path, value, message):
 def test_design_cli_prints_the_table(capsys):
     assert design_main(["--config", str(ROOT / "config" / "config.yaml"), "--preset", "quick", "--format", "csv"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0] == "run_id,zeta_deg,H_m,d_m,mu,e,seed,sweeps"
-    assert lines[1] == "zeta20_H0.35_d4_mu0.5_e0.5,20,0.35,0.04,0.5,0.5,1,default"
+    assert lines[0] == "run_id,design_point,zeta_deg,H_m,d_m,mu,e,seed,sweeps"
+    assert lines[1] == "zeta20_H0.35_d4_mu0.5_e0.5,zeta20_H0.35_d4_mu0.5_e0.5,20,0.35,0.04,0.5,0.5,1,default"
     assert len(lines) == 5

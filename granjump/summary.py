@@ -1,0 +1,232 @@
+"""``granjump summary``: every run's jump.nc gathered into one table.
+
+Writes three files:
+
+- ``summary.csv``: one row per run of the design: its parameters, the simulation's ``status``
+  and ``status_reason``, the analysis's ``analysis_status`` and ``analysis_reason``, and every
+  scalar variable of its jump.nc as a column ``<name>_<unit tag>`` (``h_star`` in m ->
+  ``h_star_m``; ``u_mean`` in m s-1 -> ``u_mean_m_per_s``; dimensionless -> ``beta``). A run
+  of the design without a jump.nc is listed with status ``missing``.
+- ``summary_points.csv`` (``--points``): one row per design point, the mean over its seeds of
+  each quantity (same column names) and the standard deviation over seeds as
+  ``<name>_sd_<unit tag>``, over the runs that reached a steady state; ``n_seeds`` counts them.
+- ``summary.nc`` (``--netcdf``): both tables, on dimensions ``run`` and ``point``, each
+  variable with ``units`` and ``long_name``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from granjump.design import PARAMETERS
+from granjump.errors import InputError
+from granjump.provenance import atomic_output, provenance_attrs
+
+#: Text columns from the global attributes of jump.nc, in table order.
+STATUS_COLUMNS = ("status", "status_reason", "analysis_status", "analysis_reason")
+
+#: Numeric global attributes of jump.nc (copied from sim.nc) carried into the table; their
+#: names already end in their unit tag.
+ATTRIBUTE_COLUMNS = ("mu_b", "n_particles", "steps_total", "wall_time_s", "particle_steps_per_s")
+
+#: Units and long names of the design's parameters.
+PARAMETER_META = {
+    "zeta_deg": ("degree", "incline slope"),
+    "H_m": ("m", "gate opening (height of the reservoir exit)"),
+    "d_m": ("m", "nominal grain diameter"),
+    "mu": ("1", "grain-grain friction coefficient"),
+    "e": ("1", "normal restitution coefficient"),
+}
+
+#: The simulation status of a run that reached its steady jump (docs/file-contracts.md).
+STEADY = "steady"
+
+#: Analysis statuses whose numbers are kept in the means over seeds.
+USABLE_ANALYSIS = ("ok", "partial")
+
+MISSING = "missing"
+
+
+def unit_tag(units: str) -> str:
+    """The column suffix of a CF unit string: ``"m s-1" -> "m_per_s"``, ``"1" -> ""``.
+
+    Factors with a negative exponent follow ``per`` (``"m2 s-2" -> "m2_per_s2"``).
+    """
+    numerator, denominator = [], []
+    for factor in units.split():
+        base = factor.rstrip("-0123456789")
+        exponent = factor[len(base):]
+        if exponent.startswith("-"):
+            power = exponent[1:]
+            denominator.append(base + ("" if power == "1" else power))
+        elif base and base != "1":
+            numerator.append(factor)
+    if not numerator and not denominator:
+        return ""
+    return "_".join(numerator + (["per"] + denominator if denominator else []))
+
+
+def column_name(name: str, units: str) -> str:
+    """``<name>_<unit tag>``, or the bare name for a dimensionless quantity."""
+    tag = unit_tag(units)
+    return f"{name}_{tag}" if tag else name
+
+
+def read_jump(path: str | Path) -> tuple[str, dict[str, Any], dict[str, tuple[str, str]]]:
+    """One jump.nc: its run id, its row (status texts, attributes, scalars) and each scalar's (units, long_name)."""
+    with xr.open_dataset(path) as jump:
+        attrs = dict(jump.attrs)
+        if "run_id" not in attrs:
+            raise InputError(f"{path} has no global attribute run_id; is it a jump.nc?")
+        row: dict[str, Any] = {key: str(attrs.get(key, "")) for key in STATUS_COLUMNS}
+        row.update({key: float(attrs[key]) for key in ATTRIBUTE_COLUMNS if key in attrs})
+        meta = {}
+        for name, variable in jump.data_vars.items():
+            if variable.ndim != 0 or not np.issubdtype(variable.dtype, np.number):
+                continue
+            units = str(variable.attrs.get("units", "1"))
+            meta[name] = (units, str(variable.attrs.get("long_name", name)))
+            row[name] = float(variable.values)
+    return str(attrs["run_id"]), row, meta
+
+
+def summarise(design: pd.DataFrame, jump_paths: Iterable[str | Path]) -> tuple[pd.DataFrame, dict[str, tuple[str, str]]]:
+    """The per-run table (quantities under their variable names) and each quantity's (units, long_name).
+
+    ``design`` has the columns of :data:`granjump.design.DESIGN_COLUMNS`. Every design run
+    gets a row; a jump.nc whose run is not in the design is an input error.
+    """
+    rows: dict[str, dict[str, Any]] = {}
+    meta: dict[str, tuple[str, str]] = {}
+    known = set(design["run_id"])
+    for path in jump_paths:
+        run_id, row, run_meta = read_jump(path)
+        if run_id not in known:
+            raise InputError(f"{path} holds run {run_id}, which is not in the design table")
+        rows[run_id] = row
+        for name, value in run_meta.items():
+            meta.setdefault(name, value)
+    quantities = list(meta)  # in the order of the first jump.nc
+    records = []
+    for run in design.to_dict("records"):
+        row = rows.get(run["run_id"])
+        if row is None:
+            row = {"status": MISSING, "status_reason": f"no jump.nc for {run['run_id']}: see its logs",
+                   "analysis_status": MISSING, "analysis_reason": "not analysed"}
+        records.append({**run, **{key: row.get(key, math.nan) for key in (*STATUS_COLUMNS, *ATTRIBUTE_COLUMNS)},
+                        **{name: row.get(name, math.nan) for name in quantities}})
+    table = pd.DataFrame.from_records(records)
+    table = table.drop(columns=[key for key in ATTRIBUTE_COLUMNS if table[key].isna().all()])
+    return table, {name: meta[name] for name in quantities}
+
+
+def usable(table: pd.DataFrame) -> pd.Series:
+    """Runs whose numbers count: steady simulation, analysis ok or partial."""
+    return (table["status"] == STEADY) & table["analysis_status"].isin(USABLE_ANALYSIS)
+
+
+def points(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]]) -> pd.DataFrame:
+    """One row per design point: mean and standard deviation over its usable seeds."""
+    numeric = [name for name in meta if name in table] + [key for key in ATTRIBUTE_COLUMNS if key in table]
+    good = table[usable(table)]
+    grouped = good.groupby("design_point", sort=False)[numeric]
+    mean, sd = grouped.mean(), grouped.std(ddof=1)
+    first = table.drop_duplicates("design_point").set_index("design_point")
+    result = first[[*PARAMETERS, "sweeps"]].copy()
+    result["n_runs"] = table.groupby("design_point", sort=False).size()
+    result["n_seeds"] = good.groupby("design_point", sort=False).size().reindex(result.index).fillna(0).astype(int)
+    for name in numeric:
+        result[name] = mean[name].reindex(result.index)
+        result[f"{name}_sd"] = sd[name].reindex(result.index)
+    return result.reset_index()
+
+
+def _csv_columns(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]]) -> dict[str, str]:
+    """Renaming of quantity columns (and their ``_sd`` siblings) to unit-tagged names."""
+    names = {}
+    for name, (units, _) in meta.items():
+        names[name] = column_name(name, units)
+        names[f"{name}_sd"] = column_name(f"{name}_sd", units)
+    return {column: names[column] for column in table.columns if column in names}
+
+
+def write_csv(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]], path: str | Path) -> None:
+    """The table as CSV with unit-tagged column names."""
+    with atomic_output(path) as tmp:
+        table.rename(columns=_csv_columns(table, meta)).to_csv(tmp, index=False)
+
+
+def _variable(values: pd.Series, dim: str, units: str | None, long_name: str) -> xr.DataArray:
+    attrs = {"long_name": long_name} | ({"units": units} if units is not None else {})
+    data = values.astype(str).to_numpy() if values.dtype == object else values.to_numpy()
+    return xr.DataArray(data, dims=dim, attrs=attrs)
+
+
+def to_dataset(table: pd.DataFrame, point_table: pd.DataFrame, meta: Mapping[str, tuple[str, str]]) -> xr.Dataset:
+    """Both tables as one Dataset, each variable with ``units`` and ``long_name``.
+
+    Per run (dimension ``run``): the table's columns under their variable names (``h_star``).
+    Per design point (dimension ``point``): ``<name>_mean`` and ``<name>_sd`` over
+    seeds, ``n_runs`` and ``n_seeds``.
+    """
+    described = {**PARAMETER_META, **meta}
+
+    def describe(column: str) -> tuple[str | None, str]:
+        units, long_name = described.get(column, (None, column.replace("_", " ")))
+        return units, long_name
+
+    variables = {column: _variable(table[column], "run", *describe(column))
+                 for column in table.columns if column != "run_id"}
+    for column in point_table.columns:
+        if column in ("n_runs", "n_seeds"):
+            variables[column] = _variable(point_table[column], "point", "1", describe(column)[1])
+        elif column.endswith("_sd") and column.removesuffix("_sd") in point_table:
+            units, long_name = describe(column.removesuffix("_sd"))
+            variables[column] = _variable(point_table[column], "point", units,
+                                          f"{long_name}, standard deviation over seeds")
+        elif column not in (*PARAMETERS, "design_point", "sweeps"):
+            units, long_name = describe(column)
+            variables[f"{column}_mean"] = _variable(point_table[column], "point", units,
+                                                    f"{long_name}, mean over seeds")
+    dataset = xr.Dataset(variables, coords={
+        "run": ("run", table["run_id"].astype(str).to_numpy(), {"long_name": "run id"}),
+        "point": ("point", point_table["design_point"].astype(str).to_numpy(),
+                  {"long_name": "design point: the run id at the base seed"}),
+    })
+    dataset.attrs = {**provenance_attrs(), "title": "granjump study summary"}
+    return dataset
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="granjump summary", description=__doc__.splitlines()[0])
+    parser.add_argument("jumps", nargs="*", help="jump.nc files")
+    parser.add_argument("--design", required=True, help="the design table (results/design.csv)")
+    parser.add_argument("-o", "--output", required=True, help="summary.csv, one row per run")
+    parser.add_argument("--points", help="also write the table per design point (mean and sd over seeds)")
+    parser.add_argument("--netcdf", help="also write both tables as NetCDF with units")
+    return parser
+
+
+def main(argv: list[str]) -> int:
+    args = _parser().parse_args(argv)
+    design = pd.read_csv(args.design, dtype={"run_id": str, "design_point": str, "sweeps": str})
+    table, meta = summarise(design, args.jumps)
+    point_table = points(table, meta)
+    write_csv(table, meta, args.output)
+    if args.points:
+        write_csv(point_table, meta, args.points)
+    if args.netcdf:
+        dataset = to_dataset(table, point_table, meta)
+        with atomic_output(args.netcdf) as tmp:
+            dataset.to_netcdf(tmp)
+    n_usable = int(usable(table).sum())
+    print(f"{len(table)} runs, {n_usable} steady and analysed, {len(point_table)} design points -> {args.output}")
+    return 0
