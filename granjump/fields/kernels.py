@@ -18,9 +18,14 @@ _MAX_BREAKS = 6
 
 @njit(cache=True, fastmath=False)
 def _chord_primitive(x, r):
-    """P(x) = ∫₀ˣ √(r² − s²) ds = ½ (x √(r² − x²) + r² asin(x/r)), for x clamped to [−r, r]."""
+    """P(x) = ∫₀ˣ √(r² − s²) ds = ½ (x q + r² asin(x/r)), q = √(r² − x²), for x clamped to [−r, r].
+
+    Near x = ±r both terms are ill-conditioned as written: q is computed as √((r − x)(r + x))
+    and asin(x/r) as atan2(x, q), which keeps full relative precision there.
+    """
     x = min(max(x, -r), r)
-    return 0.5 * (x * math.sqrt(max(r * r - x * x, 0.0)) + r * r * math.asin(x / r))
+    q = math.sqrt((r - x) * (r + x))
+    return 0.5 * (x * q + r * r * math.atan2(x, q))
 
 
 @njit(cache=True, fastmath=False)
@@ -63,7 +68,7 @@ def _disc_rectangle_area(cx, cz, r, x0, x1, z0, z1, breaks):
     n += 1
     for level in (hi, lo):
         if abs(level) < r:
-            half = math.sqrt(r * r - level * level)
+            half = math.sqrt((r - level) * (r + level))
             for candidate in (-half, half):
                 if a < candidate < b:
                     breaks[n] = candidate
@@ -78,9 +83,11 @@ def _disc_rectangle_area(cx, cz, r, x0, x1, z0, z1, breaks):
         if v <= u:
             continue
         middle = 0.5 * (u + v)
-        s = math.sqrt(max(r * r - middle * middle, 0.0))
-        top_is_chord = s < hi
-        bottom_is_chord = -s > lo
+        s = math.sqrt((r - middle) * (r + middle))
+        # at a tangent level (hi = r or lo = −r) the chord touches the level only at the
+        # midpoint and is the bound everywhere else on the piece: ties go to the chord
+        top_is_chord = s <= hi
+        bottom_is_chord = -s >= lo
         top = s if top_is_chord else hi
         bottom = -s if bottom_is_chord else lo
         if top <= bottom:
