@@ -1,0 +1,92 @@
+"""The contact law for one contact, as Numba functions of scalars (shared by pair and wall loops).
+
+Frame: n is the unit normal from the owner grain a towards its partner b (a grain or a wall),
+t = (−n_z, n_x). The contact point sits in the middle of the overlap, so the lever arms are
+l_a = r_a − δ/2 and l_b = r_b − δ/2 (they sum to the centre distance: two grains moving as one
+rigid body have zero relative velocity there). With ω the spin about y (ω × r = ω (r_z, −r_x)),
+the partner's velocity relative to a's at the contact point is::
+
+    v_n = (v_b − v_a)·n                       (δ̇ = −v_n)
+    v_t = (v_b − v_a)·t + l_a ω_a + l_b ω_b   (a wall: v_b = 0, ω_b = 0)
+
+Forces on a (b gets the opposite)::
+
+    F_n = max(0, k_n δ − c_n v_n),   c_n = 2 ζ sqrt(m_eff k_n)
+    F_t ← F_t + k_s v_t dt,  then |F_t| ≤ μ F_n        (history, signed along t)
+    F_a = −F_n n + F_t t,    τ_a = −l_a F_t,   τ_b = −l_b F_t
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def normal_and_tangential(delta, vn, vt, ft_old, kn, cn, ks, mu, dt):
+    """(F_n, F_t) of one contact from overlap δ, relative velocities and the stored F_t."""
+    fn = kn * delta - cn * vn
+    if fn < 0.0:
+        fn = 0.0
+    ft = ft_old + ks * vt * dt
+    cap = mu * fn
+    if ft > cap:
+        ft = cap
+    elif ft < -cap:
+        ft = -cap
+    return fn, ft
+
+
+@njit(cache=True, inline="always")
+def pair_stiffness(kn_nominal, young, ra, rb, radius_stiffness):
+    """k_n: nominal E d / 2, or YADE's series 2 E r_a r_b / (r_a + r_b)."""
+    if radius_stiffness:
+        return 2.0 * young * ra * rb / (ra + rb)
+    return kn_nominal
+
+
+@njit(cache=True, inline="always")
+def wall_stiffness(kn_nominal, young, ra, radius_stiffness):
+    """k_n of a wall contact: nominal, or YADE's E r (the wall takes the grain's radius)."""
+    if radius_stiffness:
+        return young * ra
+    return kn_nominal
+
+
+@njit(cache=True, inline="always")
+def dashpot(zeta, meff, kn):
+    """c_n = 2 ζ sqrt(m_eff k_n)."""
+    return 2.0 * zeta * math.sqrt(meff * kn)
+
+
+@njit(cache=True, inline="always")
+def wall_geometry(wall, xa, za, ra):
+    """Contact of a grain (centre xa, za, radius ra) with one packed wall row.
+
+    Returns (overlap δ, n_x, n_z) with n from the grain towards the wall; δ ≤ 0 when apart.
+    """
+    kind = wall[0]
+    px = wall[1]
+    pz = wall[2]
+    ux = wall[3]
+    uz = wall[4]
+    if kind == 0.0:
+        s = (xa - px) * ux + (za - pz) * uz
+        return ra - s, -ux, -uz
+    length = wall[5]
+    s = (xa - px) * ux + (za - pz) * uz
+    if s < 0.0:
+        s = 0.0
+    elif s > length:
+        s = length
+    qx = px + s * ux - xa
+    qz = pz + s * uz - za
+    dist2 = qx * qx + qz * qz
+    if dist2 >= ra * ra:
+        return ra - math.sqrt(dist2), 0.0, 0.0
+    dist = math.sqrt(dist2)
+    if dist == 0.0:
+        # centre on the wall: any normal across the segment; the overlap check stops the run
+        return ra, -uz, ux
+    return ra - dist, qx / dist, qz / dist

@@ -1,0 +1,62 @@
+"""Array layout shared by the Python side and the Numba kernels (named row / slot indices).
+
+Particles (internal order, re-sorted into cell order now and then) are one float64 array
+``pf`` of shape (N_FIELDS, N), one row per quantity (structure of arrays)::
+
+    X, Z        position (m); x is wrapped into the periodic box only at a neighbour rebuild
+    VX, VZ, W   velocity at the half step t − dt/2 (m/s) and spin ω_y (rad/s), leapfrog state
+    FX, FZ, TQ  contact force (N) and torque τ_y (N m) at the current positions
+    R, M        radius (m), mass (kg)
+    INVM, INVI  1/m, 1/I with I = (2/5) m r²
+    FREEX, FREEZ, FREEW   1.0 for a free degree of freedom, 0.0 for a blocked one
+    XREF, ZREF  positions at the last neighbour rebuild
+
+``pid`` (N,) int64 holds each row's permanent particle id.
+
+Contact history lives in fixed slots of the grain with the smaller permanent id (the owner):
+``skey`` (N, S) int64 partner's permanent id, or −1 − k for wall k; ``sft`` (N, S) the
+tangential force F_t (signed along t = (−n_z, n_x), n from owner to partner);
+``sfn`` (N, S) the last normal force; ``sstamp`` (N, S) the force evaluation that last saw
+the contact; ``scount`` (N,) slots in use (0..scount−1, compact).
+
+Scalars travel in ``par`` (float64, P_FIELDS) and ``meta`` (int64, M_FIELDS).
+"""
+
+X, Z, VX, VZ, W, FX, FZ, TQ, R, M, INVM, INVI, FREEX, FREEZ, FREEW, XREF, ZREF = range(17)
+N_FIELDS = 17
+
+# par: run parameters
+(
+    P_DT,
+    P_GX,
+    P_GZ,
+    P_KN,
+    P_YOUNG,
+    P_NU,
+    P_ZETA,
+    P_MU,
+    P_SKIN,
+    P_MAXOV,
+    P_PERIODIC,
+    P_XMIN,
+    P_XMAX,
+    P_CUNDALL,
+    P_WALL_HALF_MASS,
+    P_RADIUS_STIFF,
+    P_MIN_FRICTION,
+) = range(17)
+P_FIELDS = 17
+
+# meta: integer state of the neighbour machinery
+M_NPAIRS, M_REBUILD, M_SINCE_SORT, M_REBUILDS, M_RESORT_INTERVAL, M_STEP = range(6)
+M_FIELDS = 6
+
+#: skey value of an unused slot
+EMPTY = -(2**62)
+
+# status codes returned by the stepping kernel
+OK = 0
+BLOWUP_OVERLAP = 1
+BLOWUP_NAN = 2
+# status array: [code, internal index, partner key, step]; status_f: [overlap ratio]
+S_CODE, S_INDEX, S_PARTNER, S_STEP = range(4)

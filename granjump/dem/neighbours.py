@@ -1,0 +1,223 @@
+"""Neighbour search in O(N): cell binning by counting sort and a half-stencil pair list.
+
+Cells are squares of side ≥ 2 r_max + skin laid over the grains' bounding box (over the
+periodic box along x when periodic). Each cell looks at itself (pairs p < q in cell order)
+and at four forward neighbours (+1, 0), (−1, +1), (0, +1), (+1, +1), so every pair is
+visited once. With periodicity along x the cell columns wrap; when fewer than three columns
+fit, one column spans the box and the pair's minimum image is taken directly.
+
+A candidate pair (p, q) is kept when |x_q + shift − x_p| < r_p + r_q + skin; ``shift`` is
+the periodic image offset added to x_q − x_p (0 without periodicity).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from granjump.dem.layout import R, X, Z
+
+#: most cells per particle (a grain far from the rest enlarges the cells instead)
+_MAX_CELLS_PER_PARTICLE = 4
+_MIN_CELLS = 64
+#: cells are a hair wider than the interaction range so that rounding never loses a pair
+_CELL_MARGIN = 1.0 + 1e-9
+
+
+@njit(cache=True)
+def cell_grid(pf, n, reach, periodic, xmin, xmax):
+    """Grid over the grains: (x0, z0, width_x, width_z, nx, nz, wrap).
+
+    ``reach`` is the largest centre distance that can form a pair (2 r_max + skin).
+    ``wrap`` is True when the columns wrap periodically (periodic and nx ≥ 3).
+    """
+    x = pf[X]
+    z = pf[Z]
+    side = reach * _CELL_MARGIN
+    zlo = z[0]
+    zhi = z[0]
+    xlo = x[0]
+    xhi = x[0]
+    for p in range(1, n):
+        if z[p] < zlo:
+            zlo = z[p]
+        if z[p] > zhi:
+            zhi = z[p]
+        if x[p] < xlo:
+            xlo = x[p]
+        if x[p] > xhi:
+            xhi = x[p]
+    if periodic:
+        length = xmax - xmin
+        nx = int(length / side)
+        wrap = nx >= 3
+        if not wrap:
+            nx = 1
+        x0 = xmin
+        wx = length / nx
+    else:
+        nx = int((xhi - xlo) / side) + 1
+        wrap = False
+        x0 = xlo
+        wx = side
+    nz = int((zhi - zlo) / side) + 1
+    wz = side
+    cap = max(_MAX_CELLS_PER_PARTICLE * n, _MIN_CELLS)
+    while nx * nz > cap:
+        # a stray grain: coarsen the grid (still correct, only slower)
+        if nz >= nx or periodic:
+            wz *= 2.0
+            nz = int((zhi - zlo) / wz) + 1
+        else:
+            wx *= 2.0
+            nx = int((xhi - xlo) / wx) + 1
+    return x0, zlo, wx, wz, nx, nz, wrap
+
+
+@njit(cache=True)
+def bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order):
+    """Counting sort of the grains into cells.
+
+    Fills ``cell_start`` (nx·nz + 1,) with each cell's first slot in ``order`` (N,), which
+    lists particle indices cell by cell, in increasing index within a cell (stable).
+    Cell indices are clamped to the grid (monotone, so adjacency is kept).
+    """
+    x = pf[X]
+    z = pf[Z]
+    ncell = nx * nz
+    cell_of = np.empty(n, dtype=np.int64)
+    for c in range(ncell + 1):
+        cell_start[c] = 0
+    for p in range(n):
+        cx = int((x[p] - x0) / wx)
+        cz = int((z[p] - z0) / wz)
+        cx = min(max(cx, 0), nx - 1)
+        cz = min(max(cz, 0), nz - 1)
+        c = cz * nx + cx
+        cell_of[p] = c
+        cell_start[c + 1] += 1
+    for c in range(ncell):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:ncell].copy()
+    for p in range(n):
+        c = cell_of[p]
+        order[fill[c]] = p
+        fill[c] += 1
+
+
+@njit(cache=True)
+def _grow_pairs(pi, pj, ps, need):
+    cap = max(2 * pi.shape[0], need)
+    ni = np.empty(cap, dtype=np.int64)
+    nj = np.empty(cap, dtype=np.int64)
+    ns = np.empty(cap, dtype=np.float64)
+    m = pi.shape[0]
+    ni[:m] = pi
+    nj[:m] = pj
+    ns[:m] = ps
+    return ni, nj, ns
+
+
+@njit(cache=True)
+def build_pairs(pf, n, skin, periodic, xmin, xmax, x0, z0, wx, wz, nx, nz, wrap, cell_start, order, pi, pj, ps):
+    """Half-stencil candidate pairs closer than r_p + r_q + skin.
+
+    Returns (n_pairs, pi, pj, ps); the arrays are reallocated (doubled) when full.
+    """
+    x = pf[X]
+    z = pf[Z]
+    r = pf[R]
+    length = xmax - xmin
+    npairs = 0
+    # forward half stencil
+    offx = (1, -1, 0, 1)
+    offz = (0, 1, 1, 1)
+    for cz in range(nz):
+        for cx in range(nx):
+            c = cz * nx + cx
+            for a in range(cell_start[c], cell_start[c + 1]):
+                p = order[a]
+                xp = x[p]
+                zp = z[p]
+                rp = r[p] + skin
+                # same cell, later entries
+                for b in range(a + 1, cell_start[c + 1]):
+                    q = order[b]
+                    dx = x[q] - xp
+                    shift = 0.0
+                    if periodic and not wrap:
+                        shift = -length * np.round(dx / length)
+                        dx += shift
+                    dz = z[q] - zp
+                    cut = rp + r[q]
+                    if dx * dx + dz * dz < cut * cut:
+                        if npairs == pi.shape[0]:
+                            pi, pj, ps = _grow_pairs(pi, pj, ps, npairs + 1)
+                        pi[npairs] = p
+                        pj[npairs] = q
+                        ps[npairs] = shift
+                        npairs += 1
+                for k in range(4):
+                    ox = offx[k]
+                    if periodic and not wrap and ox != 0:
+                        continue
+                    ncx = cx + ox
+                    ncz = cz + offz[k]
+                    base_shift = 0.0
+                    if ncz >= nz:
+                        continue
+                    if ncx < 0 or ncx >= nx:
+                        if not wrap:
+                            continue
+                        if ncx < 0:
+                            ncx += nx
+                            base_shift = -length
+                        else:
+                            ncx -= nx
+                            base_shift = length
+                    nc = ncz * nx + ncx
+                    for b in range(cell_start[nc], cell_start[nc + 1]):
+                        q = order[b]
+                        dx = x[q] - xp
+                        shift = base_shift
+                        if periodic and not wrap:
+                            shift = -length * np.round(dx / length)
+                        dx += shift
+                        dz = z[q] - zp
+                        cut = rp + r[q]
+                        if dx * dx + dz * dz < cut * cut:
+                            if npairs == pi.shape[0]:
+                                pi, pj, ps = _grow_pairs(pi, pj, ps, npairs + 1)
+                            pi[npairs] = p
+                            pj[npairs] = q
+                            ps[npairs] = shift
+                            npairs += 1
+    return npairs, pi, pj, ps
+
+
+@njit(cache=True)
+def brute_force_pairs(pf, n, reach_extra, periodic, xmin, xmax):
+    """O(N²) reference: all pairs p < q closer than r_p + r_q + reach_extra (minimum image).
+
+    Returns an (n_pairs, 2) int64 array of (p, q); a test oracle for :func:`build_pairs`.
+    """
+    x = pf[X]
+    z = pf[Z]
+    r = pf[R]
+    length = xmax - xmin
+    out = np.empty((0, 2), dtype=np.int64)
+    buf = []
+    for p in range(n):
+        for q in range(p + 1, n):
+            dx = x[q] - x[p]
+            if periodic:
+                dx -= length * np.round(dx / length)
+            dz = z[q] - z[p]
+            cut = r[p] + r[q] + reach_extra
+            if dx * dx + dz * dz < cut * cut:
+                buf.append((p, q))
+    out = np.empty((len(buf), 2), dtype=np.int64)
+    for k in range(len(buf)):
+        out[k, 0] = buf[k][0]
+        out[k, 1] = buf[k][1]
+    return out
