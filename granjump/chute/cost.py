@@ -1,0 +1,38 @@
+"""The cost of a run before running it: grains and steps, for the workflow's resource requests.
+
+N is the reservoir's target count plus the incline's expected load: an incoming layer of
+``COST_INCOMING_OVER_H`` H over the toe's target distance and a deposit of
+``COST_DEPOSIT_OVER_H`` H from there to the gate, at the reservoir's packing (the factors are
+calibrated on the default run, see the README). Steps are those of the maximum simulated time,
+an upper bound: a run that measures its jump ends earlier.
+"""
+
+from __future__ import annotations
+
+import math
+
+from granjump.chute.geometry import scene_geometry
+from granjump.chute.recycling import reservoir_target
+from granjump.chute.settings import RunParameters, scene_settings, time_step
+
+#: Mean depth of the incoming flow and of the deposit behind the jump, in units of H.
+COST_INCOMING_OVER_H = 0.5
+COST_DEPOSIT_OVER_H = 1.5
+
+
+def estimate_cost(params: dict, scene_overrides: dict | None = None) -> dict:
+    """``n_particles``, ``steps`` and ``particle_steps`` of the run with ``params`` (zeta_deg, H_m, d_m, mu, e).
+
+    Cheap (no simulation); raises InputError for parameters or settings the run would refuse.
+    """
+    settings = scene_settings(scene_overrides)
+    run = RunParameters(**{k: params[k] for k in ("zeta_deg", "H_m", "d_m", "mu", "e")})
+    geometry = scene_geometry(run, settings)
+    p = settings.polydispersity
+    disc = math.pi * run.d_m ** 2 * (1.0 + p * p / 3.0) / 4.0
+    x_toe = settings.toe_target_fraction * geometry.incline_length
+    incline_area = run.H_m * (COST_INCOMING_OVER_H * x_toe
+                              + COST_DEPOSIT_OVER_H * (geometry.incline_length - x_toe))
+    n_particles = reservoir_target(geometry, settings) + int(settings.fill_area_fraction * incline_area / disc)
+    steps = round(settings.max_time_s / time_step(settings, run.d_m))
+    return {"n_particles": n_particles, "steps": steps, "particle_steps": n_particles * steps}

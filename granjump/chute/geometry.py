@@ -1,0 +1,147 @@
+"""The scene's geometry in the incline frame: reservoir, incline, gate, recycling line.
+
+Frame (docs/file-contracts.md): x along the bed, downslope, x = 0 at the inner face of the
+reservoir's downstream wall; z normal to the bed, z = 0 on the bed; gravity (g sin ζ, −g cos ζ).
+
+::
+
+      z
+      |  reservoir_back          reservoir_front
+      |  |<-- width -->|            (x = 0)                          gate (x = L)
+      |  |             |                                               |
+      |  |   grains    |   exit of height H                            |  opening g
+      +--+-------------+-------------------- bed (μ_b) ----------------+-----> x
+        -W             0                                               L    L + 0.3: recycled
+
+The defaults are the YADE reference's (SCENE-NOTES.md): an incline 6 m long (4 m left no
+room for a jump at 20°: the flow leaving the reservoir needs about 2 m to thin), a reservoir
+1.0 m wide and 1.8 m tall, a gate normal to the bed, a bed continuing 1 m past the gate and
+grains recycled 0.3 m past it. The reservoir grows with H (``max(floor, multiple · H)``)
+so that a wide exit stays fed, and so does the gate, so that the deposit never tops it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from granjump.chute.settings import RunParameters, SceneSettings
+from granjump.errors import InputError
+
+
+@dataclass(frozen=True)
+class WallSpec:
+    """One wall: an infinite plane (point, outward normal) or a segment (point, direction, length)."""
+
+    name: str
+    kind: str                     # "plane" or "segment"
+    point: tuple[float, float]
+    vector: tuple[float, float]   # the plane's normal, or the segment's unit direction
+    length: float = math.inf      # segments only
+    drawn_length: float = 0.0     # how much of a plane to draw, from its point along its tangent
+
+    def end_points(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The two end points drawn for this wall (a plane is drawn over ``drawn_length``)."""
+        x, z = self.point
+        if self.kind == "segment":
+            return (x, z), (x + self.length * self.vector[0], z + self.length * self.vector[1])
+        tangent = (self.vector[1], -self.vector[0]) if self.vector[1] > 0 else (-self.vector[1], self.vector[0])
+        return (x, z), (x + self.drawn_length * tangent[0], z + self.drawn_length * tangent[1])
+
+
+@dataclass(frozen=True)
+class SceneGeometry:
+    """The lengths of one run's scene (m) and the walls they make."""
+
+    H: float                  # reservoir exit height above the bed
+    d: float                  # nominal grain diameter
+    d_max: float              # largest grain diameter, d (1 + polydispersity)
+    incline_length: float     # exit to gate, L
+    reservoir_width: float
+    reservoir_height: float
+    fill_height: float        # the reservoir is refilled up to this height
+    gate_height: float
+    tail_length: float
+    recycle_offset: float
+    slot_spacing: float       # lattice spacing of the insertion slots
+
+    @property
+    def x_gate(self) -> float:
+        """Position of the gate along the incline (m)."""
+        return self.incline_length
+
+    @property
+    def x_recycle(self) -> float:
+        """Grains whose centre passes this x are put back into the reservoir."""
+        return self.incline_length + self.recycle_offset
+
+    def walls(self, gate_opening: float) -> list[WallSpec]:
+        """The walls, the gate's lower edge ``gate_opening`` above the bed; index 3 is the gate."""
+        top = self.reservoir_height + self.slot_spacing
+        return [
+            WallSpec("bed", "plane", (-self.reservoir_width, 0.0), (0.0, 1.0),
+                     drawn_length=self.reservoir_width + self.incline_length + self.tail_length),
+            WallSpec("reservoir_back", "plane", (-self.reservoir_width, 0.0), (1.0, 0.0), drawn_length=top),
+            WallSpec("reservoir_front", "segment", (0.0, self.H), (0.0, 1.0), top - self.H),
+            WallSpec("gate", "segment", (self.x_gate, gate_opening), (0.0, 1.0), self.gate_height),
+        ]
+
+
+#: Indices of the bed and the gate in :meth:`SceneGeometry.walls`.
+BED_WALL, GATE_WALL = 0, 3
+
+
+def scene_geometry(params: RunParameters, settings: SceneSettings) -> SceneGeometry:
+    """The geometry of one run, checked: raises a one-line InputError where grains cannot fit."""
+    H, d = params.H_m, params.d_m
+    d_max = d * (1.0 + settings.polydispersity)
+    width = max(settings.reservoir_width_min_m, settings.reservoir_width_over_H * H)
+    height = max(settings.reservoir_height_min_m, settings.reservoir_height_over_H * H)
+    geometry = SceneGeometry(
+        H=H, d=d, d_max=d_max,
+        incline_length=settings.incline_length_m,
+        reservoir_width=width,
+        reservoir_height=height,
+        fill_height=settings.reservoir_fill_fraction * height,
+        gate_height=max(settings.gate_height_min_m, settings.gate_height_over_H * H),
+        tail_length=settings.tail_length_m,
+        recycle_offset=settings.recycle_offset_m,
+        slot_spacing=settings.slot_spacing_factor * d_max,
+    )
+    check_geometry(geometry, settings)
+    return geometry
+
+
+def check_geometry(geometry: SceneGeometry, settings: SceneSettings) -> None:
+    """Raise an InputError naming the parameter when the scene cannot hold a jump of these grains."""
+    g = geometry
+    if g.H / g.d < settings.min_H_over_d:
+        raise InputError(
+            f"H/d = {g.H / g.d:.3g} (H = {g.H:g} m, d = {g.d:g} m) is below the workable {settings.min_H_over_d:g}: "
+            f"an exit fewer than {settings.min_H_over_d:g} grains high jams; use H >= {settings.min_H_over_d * g.d:.4g} m "
+            f"or d <= {g.H / settings.min_H_over_d:.4g} m")
+    if g.fill_height <= g.H:
+        raise InputError(
+            f"H = {g.H:g} m is not below the reservoir's fill level {g.fill_height:.4g} m "
+            f"(height {g.reservoir_height:.4g} m x fill fraction {settings.reservoir_fill_fraction:g}); "
+            f"use H < {g.fill_height:.4g} m or raise scene.reservoir_height_min_m")
+    if g.reservoir_width < settings.min_reservoir_width_over_d * g.d_max:
+        raise InputError(
+            f"scene.reservoir_width_min_m gives a reservoir {g.reservoir_width:.4g} m wide, under "
+            f"{settings.min_reservoir_width_over_d:g} grains of {g.d_max:.4g} m; use >= "
+            f"{settings.min_reservoir_width_over_d * g.d_max:.4g} m")
+    if g.reservoir_height - g.fill_height < g.slot_spacing:
+        raise InputError(
+            f"scene.reservoir_fill_fraction = {settings.reservoir_fill_fraction:g} leaves no row of insertion "
+            f"slots ({g.slot_spacing:.4g} m) above the fill level; use <= "
+            f"{1.0 - g.slot_spacing / g.reservoir_height:.3f}")
+    if g.recycle_offset < g.d_max:
+        raise InputError(f"scene.recycle_offset_m = {g.recycle_offset:g} must be at least one grain ({g.d_max:.4g} m)")
+    if g.tail_length < g.recycle_offset:
+        raise InputError(f"scene.tail_length_m = {g.tail_length:g} must reach the recycling line "
+                         f"{g.recycle_offset:g} m past the gate")
+    shortest = (settings.incoming_start_over_d + settings.toe_gate_margin_over_d
+                + settings.uniformity_gate_margin_over_d) * g.d
+    if g.incline_length < shortest:
+        raise InputError(f"scene.incline_length_m = {g.incline_length:g} leaves no room for a jump; "
+                         f"use >= {shortest:.4g} m")

@@ -1,0 +1,246 @@
+"""The run's phases, fill → open → settle → measure, and the steady-state criteria.
+
+- **fill** (0): the gate is closed; grains are created in the reservoir while it holds fewer
+  than its target; the deposit against the gate grows upstream. When its toe has climbed to
+  ``toe_target_fraction`` of the incline, the gate opens to H/2 and the hold-up at that
+  moment becomes the controller's set-point.
+- **open** (1): the servo runs, with the outer loop trimming the set-point to place the toe,
+  for ``open_flow_throughs`` flow-through times (the transient of the opening).
+- **settle** (2): the same, until the last ``steady_window_flow_throughs`` flow-through times
+  pass the steady criteria below (all but the flux uniformity, which needs the fields).
+- **measure** (3): the outer loop and the creation of grains stop (N is constant); fields and
+  100 free-surface snapshots are sampled for ``measure_flow_throughs`` flow-through times.
+
+A flow-through time is the hold-up mass over the filtered inflow, T = M / Q_in (the time the
+incline takes to replace its content), evaluated when a phase starts.
+
+Steady, over a window (the issue's criteria): mean outflow and inflow within 3 % of each
+other (``|Q̄_out − Q̄_in| / Q̄_in``); hold-up drift under 2 % (the linear trend's change over
+the window, relative to the mean hold-up); toe travel under two incoming depths (max − min
+of the toe position after a running mean over ``toe_travel_average_s``, the toe detected in
+every period); and, over the measuring phase, the mass flux ∫ρu dz uniform within 5 % between
+the exit and the gate's neighbourhood.
+
+Outcomes that end a run early are recorded, not raised: ``flow_stopped`` (the filtered
+inflow stays under ``flow_stop_fraction`` of its peak for ``flow_stop_s``), ``no_jump`` (no
+toe found, in the fill phase within ``fill_max_s`` or in most of the measuring phase, or
+a toe at the reservoir's exit), ``thin_incoming`` (incoming depth under
+``thin_incoming_grains`` grains), ``not_steady`` (``max_time_s`` reached first, or criteria
+missed), and ``blow_up`` (set by the runner).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from granjump.chute.settings import SceneSettings
+
+FILL, OPEN, SETTLE, MEASURE = 0, 1, 2, 3
+PHASE_NAMES = ("fill", "open", "settle", "measure")
+#: The provisional status of a run whose measuring phase ended; the runner judges it.
+MEASURED = "measured"
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What one control period measured, as the phase logic needs it."""
+
+    time: float              # s, at the period's end
+    inflow: float            # filtered Q_in, kg/s
+    holdup: float            # kg
+    toe_position: float      # m, NaN if undetected
+
+
+@dataclass
+class PhaseState:
+    """The phase machine's memory (checkpointed as is)."""
+
+    phase: int = FILL
+    phase_start: float = 0.0
+    phase_end: float = math.inf          # planned end of open / measure
+    flow_through_time: float = math.nan
+    peak_inflow: float = 0.0
+    low_inflow_since: float = math.nan
+    finished: bool = False
+    status: str = ""
+    reason: str = ""
+    measure_start: float = math.nan
+    measure_end: float = math.nan
+    phase_starts: dict = field(default_factory=dict)
+
+
+def flow_through_time(holdup: float, inflow: float, floor: float) -> float:
+    """T = M / Q_in (s), the inflow floored at ``floor`` kg/s."""
+    return holdup / max(inflow, floor)
+
+
+def running_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Mean over ``window`` consecutive values (valid part only; the input itself if shorter)."""
+    values = np.asarray(values, dtype=float)
+    window = max(1, min(window, values.size))
+    return np.convolve(values, np.ones(window) / window, mode="valid")
+
+
+def steady_figures(time: np.ndarray, inflow_raw: np.ndarray, outflow_raw: np.ndarray, holdup: np.ndarray,
+                   toe: np.ndarray, incoming_depth: np.ndarray, period_s: float,
+                   settings: SceneSettings) -> dict[str, float]:
+    """The steady-state figures over one window of control periods (arrays of equal length)."""
+    q_in, q_out = float(np.mean(inflow_raw)), float(np.mean(outflow_raw))
+    mismatch = abs(q_out - q_in) / q_in if q_in > 0 else math.inf
+    mean_holdup = float(np.mean(holdup))
+    duration = float(time[-1] - time[0]) if time.size > 1 else 0.0
+    if time.size > 1 and mean_holdup > 0:
+        slope = np.polyfit(time - time[0], holdup, 1)[0]
+        drift = abs(slope) * duration / mean_holdup
+    else:
+        drift = math.inf
+    detected = np.isfinite(toe)
+    if detected.all():
+        averaged = running_mean(toe, int(round(settings.toe_travel_average_s / period_s)))
+        travel = float(averaged.max() - averaged.min())
+    else:
+        travel = math.inf
+    depth = float(np.nanmean(incoming_depth)) if np.isfinite(incoming_depth).any() else math.nan
+    return {
+        "inflow_mean": q_in, "outflow_mean": q_out, "flux_mismatch": mismatch,
+        "holdup_drift": drift, "toe_travel_m": travel, "incoming_depth_m": depth,
+        "toe_detected_fraction": float(detected.mean()) if toe.size else 0.0,
+        "toe_mean_m": float(np.mean(toe[detected])) if detected.any() else math.nan,
+    }
+
+
+def failed_criteria(figures: dict[str, float], settings: SceneSettings,
+                    nonuniformity: float | None = None) -> list[str]:
+    """The steady criteria a window misses, each as a short phrase with its value."""
+    failed = []
+    if not figures["flux_mismatch"] < settings.steady_flux_tolerance:
+        failed.append(f"outflow/inflow mismatch {figures['flux_mismatch']:.3g} >= {settings.steady_flux_tolerance:g}")
+    if not figures["holdup_drift"] < settings.steady_holdup_tolerance:
+        failed.append(f"hold-up drift {figures['holdup_drift']:.3g} >= {settings.steady_holdup_tolerance:g}")
+    allowed = settings.steady_toe_travel_depths * figures["incoming_depth_m"]
+    if not figures["toe_travel_m"] < allowed:
+        failed.append(f"toe travel {figures['toe_travel_m']:.3g} m >= {allowed:.3g} m "
+                      f"({settings.steady_toe_travel_depths:g} incoming depths)")
+    if nonuniformity is not None and not nonuniformity < settings.steady_uniformity_tolerance:
+        failed.append(f"mass-flux non-uniformity {nonuniformity:.3g} >= {settings.steady_uniformity_tolerance:g}")
+    return failed
+
+
+def flux_nonuniformity(x: np.ndarray, mass_flux: np.ndarray, x_low: float, x_high: float) -> float:
+    """max |q(x) − q̄| / q̄ of the column mass flux between ``x_low`` and ``x_high``."""
+    inside = (x >= x_low) & (x <= x_high) & np.isfinite(mass_flux)
+    if not inside.any():
+        return math.inf
+    q = mass_flux[inside]
+    mean = float(q.mean())
+    return float(np.max(np.abs(q - mean)) / mean) if mean > 0 else math.inf
+
+
+def final_status(figures: dict[str, float], nonuniformity: float, d: float, incline_length: float,
+                 settings: SceneSettings) -> tuple[str, str]:
+    """(status, reason) of a run that completed its measuring phase."""
+    if figures["toe_detected_fraction"] < settings.toe_detected_min_fraction:
+        return "no_jump", (f"no jump toe was found in {1 - figures['toe_detected_fraction']:.0%} "
+                           "of the measuring phase: the surface rises without a jump")
+    if figures["toe_mean_m"] < settings.toe_min_fraction * incline_length:
+        return "no_jump", f"the deposit reached the reservoir's exit (toe at {figures['toe_mean_m']:.3g} m)"
+    depth_grains = figures["incoming_depth_m"] / d
+    if depth_grains < settings.thin_incoming_grains:
+        return "thin_incoming", (f"the incoming flow is {depth_grains:.2f} grains deep, under "
+                                 f"{settings.thin_incoming_grains:g}")
+    failed = failed_criteria(figures, settings, nonuniformity)
+    if failed:
+        return "not_steady", "the measuring phase missed the steady criteria: " + "; ".join(failed)
+    return "steady", "every steady criterion held over the measuring phase"
+
+
+class PhaseMachine:
+    """Decides the phase from each period's observation; the runner acts on its answers."""
+
+    def __init__(self, settings: SceneSettings, incline_length: float, flux_floor: float,
+                 state: PhaseState | None = None):
+        self.settings = settings
+        self.incline_length = incline_length
+        self.flux_floor = flux_floor
+        self.state = state if state is not None else PhaseState(phase_starts={"fill": 0.0})
+
+    @property
+    def phase(self) -> int:
+        """The current phase (FILL, OPEN, SETTLE or MEASURE)."""
+        return self.state.phase
+
+    @property
+    def creating(self) -> bool:
+        """Whether grains may be created (every phase but measuring)."""
+        return self.state.phase != MEASURE
+
+    @property
+    def trimming(self) -> bool:
+        """Whether the outer loop trims the set-point (open and settle)."""
+        return self.state.phase in (OPEN, SETTLE)
+
+    def finish(self, status: str, reason: str) -> None:
+        """End the run with an outcome."""
+        self.state.finished, self.state.status, self.state.reason = True, status, reason
+
+    def _enter(self, phase: int, time: float, obs: Observation) -> None:
+        st = self.state
+        st.phase, st.phase_start = phase, time
+        st.phase_starts[PHASE_NAMES[phase]] = time
+        st.flow_through_time = flow_through_time(obs.holdup, obs.inflow, self.flux_floor)
+        if phase == OPEN:
+            st.phase_end = time + self.settings.open_flow_throughs * st.flow_through_time
+        elif phase == MEASURE:
+            st.phase_end = time + self.settings.measure_flow_throughs * st.flow_through_time
+            st.measure_start = time
+        else:
+            st.phase_end = math.inf
+
+    def settle_window(self) -> float:
+        """Length of the window the settle phase judges (s)."""
+        return self.settings.steady_window_flow_throughs * self.state.flow_through_time
+
+    def advance(self, obs: Observation, window_is_steady) -> bool:
+        """Take one period's observation; return True when the gate should open now.
+
+        ``window_is_steady(t0)`` is called in the settle phase, once a full window has passed,
+        and says whether the periods since ``t0`` pass the steady criteria.
+        """
+        s, st = self.settings, self.state
+        st.peak_inflow = max(st.peak_inflow, obs.inflow)
+        if st.peak_inflow > self.flux_floor and obs.inflow < s.flow_stop_fraction * st.peak_inflow:
+            if not math.isfinite(st.low_inflow_since):
+                st.low_inflow_since = obs.time
+            if obs.time - st.low_inflow_since >= s.flow_stop_s:
+                self.finish("flow_stopped", f"the inflow fell under {s.flow_stop_fraction:.0%} of its peak "
+                                            f"{st.peak_inflow:.3g} kg/s at t = {st.low_inflow_since:.2f} s "
+                                            f"in the {PHASE_NAMES[st.phase]} phase and stayed there")
+                return False
+        else:
+            st.low_inflow_since = math.nan
+
+        opened = False
+        if st.phase == FILL:
+            x_target = s.toe_target_fraction * self.incline_length
+            if np.isfinite(obs.toe_position) and obs.toe_position <= x_target:
+                self._enter(OPEN, obs.time, obs)
+                opened = True
+            elif obs.time >= s.fill_max_s:
+                self.finish("no_jump", f"the deposit against the closed gate did not climb to "
+                                       f"{x_target:.3g} m within fill_max_s = {s.fill_max_s:g} s")
+        elif st.phase == OPEN and obs.time >= st.phase_end:
+            self._enter(SETTLE, obs.time, obs)
+        elif st.phase == SETTLE:
+            start = obs.time - self.settle_window()
+            if start >= st.phase_start and window_is_steady(start):
+                self._enter(MEASURE, obs.time, obs)
+        elif st.phase == MEASURE and obs.time >= st.phase_end:
+            st.measure_end = obs.time
+            self.finish(MEASURED, "")  # the runner judges the measurement with the fields
+        if not st.finished and obs.time >= s.max_time_s:
+            self.finish("not_steady", f"max_time_s = {s.max_time_s:g} s reached in the "
+                                      f"{PHASE_NAMES[st.phase]} phase before a steady measurement ended")
+        return opened

@@ -1,0 +1,68 @@
+"""What the run records: the per-period time series and the free-surface snapshots.
+
+The time series are held in memory (a few thousand periods of a dozen numbers), streamed to
+the output file as they grow, and carried whole by the checkpoint. Snapshots of the free
+surface (highest grain top per cell, ``granjump.fields.highest_grain_top``) are spread evenly
+over the measuring phase's field samples: the k-th of S is taken at the sample where
+⌊j S / n⌋ first reaches k, with n the phase's planned number of samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: The time series, in recording order: name → (units, long_name, dtype).
+TIME_SERIES = {
+    "time": ("s", "simulated time at the end of the control period", "f8"),
+    "phase": ("1", "phase of the run", "i1"),
+    "gate_opening": ("m", "height of the gate's lower edge above the bed", "f8"),
+    "inflow": ("kg s-1", "discharge through the reservoir exit, filtered as the controller uses it", "f8"),
+    "inflow_raw": ("kg s-1", "net mass through the reservoir exit in the period over its length", "f8"),
+    "outflow": ("kg s-1", "discharge under the gate, filtered as the controller uses it", "f8"),
+    "outflow_raw": ("kg s-1", "net mass under the gate in the period over its length", "f8"),
+    "holdup_mass": ("kg", "mass of the grains on the incline, between the exit and the gate", "f8"),
+    "holdup_setpoint": ("kg", "the controller's hold-up set-point M*", "f8"),
+    "toe_position": ("m", "position of the jump's toe (NaN while undetected)", "f8"),
+    "incoming_depth": ("m", "incoming flow depth read by the toe detector", "f8"),
+    "kinetic_energy": ("J", "kinetic energy of all grains", "f8"),
+    "overlap_max": ("1", "largest overlap over the period's steps divided by the smaller radius", "f8"),
+    "overlap_p99": ("1", "99th percentile of the overlaps at the period's end divided by the smaller radius", "f8"),
+    "n_contacts": ("1", "number of contacts at the period's end", "i8"),
+    "n_particles": ("1", "number of grains", "i8"),
+    "recycle_waiting": ("1", "grains past the recycling line that found no free slot", "i8"),
+}
+
+
+@dataclass
+class TimeSeries:
+    """Columns of the per-period records, appended one period at a time."""
+
+    columns: dict = field(default_factory=lambda: {name: [] for name in TIME_SERIES})
+
+    def append(self, **values) -> None:
+        """Add one period; every column must be given."""
+        if set(values) != set(TIME_SERIES):
+            missing = set(TIME_SERIES) ^ set(values)
+            raise KeyError(f"time-series record differs from TIME_SERIES in {sorted(missing)}")
+        for name, value in values.items():
+            self.columns[name].append(value)
+
+    def __len__(self) -> int:
+        return len(self.columns["time"])
+
+    def array(self, name: str) -> np.ndarray:
+        """One column as an array of its file dtype."""
+        return np.asarray(self.columns[name], dtype=TIME_SERIES[name][2])
+
+    def row(self, index: int) -> dict:
+        """The values of one period."""
+        return {name: column[index] for name, column in self.columns.items()}
+
+
+def snapshot_due(sample_index: int, planned_samples: int, snapshots: int) -> bool:
+    """Whether the 1-based field sample ``sample_index`` of ``planned_samples`` takes a snapshot."""
+    if sample_index > planned_samples:
+        return False
+    return (sample_index * snapshots) // planned_samples > ((sample_index - 1) * snapshots) // planned_samples
