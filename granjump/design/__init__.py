@@ -44,6 +44,9 @@ _ID_PATTERN = re.compile(
 
 _CM_PER_M = 100
 
+#: The name under which the design's default point is listed in a run's ``sweeps``.
+DEFAULT_SWEEP = "default"
+
 
 def format_number(value: float) -> str:
     """The shortest exact decimal form of ``value``: ``20.0 -> "20"``, ``0.35 -> "0.35"``."""
@@ -156,7 +159,7 @@ def expand_design(config: Mapping[str, Any], preset: str | None = None) -> list[
         else:
             points[key] = {**point, "sweeps": (sweep,)}
 
-    add(defaults, "default")
+    add(defaults, DEFAULT_SWEEP)
     for name, sweep in (cfg.get("sweeps") or {}).items():
         parameter = sweep["parameter"]
         if parameter not in PARAMETERS:

@@ -1,0 +1,62 @@
+# granjump: the standing-jump study of Méjean, Faug & Einav (2017) as a Snakemake workflow.
+#
+#   snakemake                                   the whole design (profiles/default: 2 cores, --keep-going)
+#   snakemake --config preset=quick             four short runs, the same rules and figures
+#   snakemake results/runs/<run id>/jump.nc --cores 1     one run
+#   snakemake --report results/report.html      the figures, captions and summary in one page
+#
+# Rules stay thin: they call `granjump <verb>`; the physics lives in the package.
+import os
+import sys
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import min_version, validate
+
+from granjump.design import RUN_ID_REGEX, expand_design, scene_overrides
+from granjump.design.cost import estimate_run_cost, job_resources, priorities
+from granjump.design.validation import validate_config
+from granjump.errors import InputError
+
+min_version("9.0")
+
+# One shared, writable Numba cache for every job (site-packages or $HOME may be read-only).
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.abspath(".numba_cache"))
+
+configfile: "config/config.yaml"
+
+try:
+    validate_config(config)  # one clear line naming the bad key, before any job
+    RUNS = {run["run_id"]: run for run in expand_design(config)}
+except InputError as err:
+    raise WorkflowError(str(err)) from None
+validate(config, schema="workflow/schemas/config.schema.yaml")  # fills the schema's defaults
+
+CONFIG_FILE = workflow.configfiles[-1]
+PRESET = config.get("preset")
+SCENE = scene_overrides(config)
+RESOURCES = config.get("resources") or {}
+PYTHON = sys.executable  # the interpreter running Snakemake, even when the venv is not activated
+
+try:
+    COSTS = {run_id: estimate_run_cost(run, SCENE) for run_id, run in RUNS.items()}
+except ImportError:  # TEMPORARY: until granjump.chute.estimate_cost lands
+    COSTS = {run_id: {"n_particles": 0, "steps": 0, "particle_steps": 0} for run_id in RUNS}
+PRIORITY = priorities(COSTS)
+JOB_RESOURCES = {run_id: job_resources(cost, RESOURCES) for run_id, cost in COSTS.items()}
+
+wildcard_constraints:
+    run=RUN_ID_REGEX,
+
+report: "workflow/report/workflow.rst"
+
+include: "workflow/rules/runs.smk"
+include: "workflow/rules/summary.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        "results/summary.csv",
+        "results/summary.nc",
+        FIGURES,

@@ -1,0 +1,104 @@
+"""The Snakemake workflow itself: DAGs, config validation, and the aggregation rules run for real.
+
+Snakemake runs in a subprocess on a copy of the configuration in ``tmp_path`` (``--directory``),
+with ``--workflow-profile none`` so the local profile's settings do not leak in.
+"""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from granjump.design import expand_design, load_config
+from test_workflow_summary import write_synthetic_run
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE_TIMEOUT_S = 300
+
+
+def snakemake(workdir, *args):
+    command = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+               "--workflow-profile", "none", "--cores", "2", *args]
+    return subprocess.run(command, capture_output=True, text=True, timeout=SNAKEMAKE_TIMEOUT_S)
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    """A working directory holding the shipped configuration and laboratory file."""
+    shutil.copytree(ROOT / "config", tmp_path / "config")
+    return tmp_path
+
+
+def job_counts(output):
+    """Job stats of a dry run: rule -> count."""
+    lines = output.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("job ")) + 2
+    counts = {}
+    for line in lines[start:]:
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def test_dry_run_of_the_full_design_has_53_simulations(workdir):
+    result = snakemake(workdir, "-n")
+    assert result.returncode == 0, result.stderr
+    counts = job_counts(result.stdout)
+    assert counts["simulate"] == 53 and counts["analyse"] == 53
+    for rule in ("design", "summary", "fig3_profiles", "fig4a_beta", "fig4b_earth_pressure", "fig5_depth_ratio",
+                 "fig6_phase_diagram", "fig7_steepness", "compressibility", "all"):
+        assert counts[rule] == 1, rule
+
+
+def test_quick_preset_and_repeats_change_the_dag(workdir):
+    quick = snakemake(workdir, "-n", "--config", "preset=quick")
+    assert quick.returncode == 0, quick.stderr
+    assert job_counts(quick.stdout)["simulate"] == 4
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text().replace("  count: 1", "  count: 3"))
+    repeated = snakemake(workdir, "-n", "--config", "preset=quick")
+    assert job_counts(repeated.stdout)["simulate"] == 12
+    assert "zeta25_H0.35_d4_mu0.5_e0.5_s3" in repeated.stdout
+
+
+def test_one_run_can_be_asked_for_by_its_file(workdir):
+    result = snakemake(workdir, "-n", "-p", "results/runs/zeta22.5_H0.35_d4_mu0.5_e0.5/jump.nc")
+    assert result.returncode == 0, result.stderr
+    assert job_counts(result.stdout) == {"simulate": 1, "analyse": 1, "total": 2}
+    assert "--run-id zeta22.5_H0.35_d4_mu0.5_e0.5" in result.stdout
+
+
+def test_a_bad_value_stops_the_workflow_before_any_job_with_one_clear_line(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text().replace("values: [0.05, 0.1, 0.2", "values: [-0.05, 0.1, 0.2"))
+    result = snakemake(workdir)
+    assert result.returncode != 0
+    assert ("config key sweeps.friction.values.0: -0.05 is less than the minimum of 0 "
+            "(grain-grain friction coefficient mu; unit 1)") in result.stderr
+    assert not (workdir / "results").exists()
+
+
+def test_aggregation_rules_and_report_on_synthetic_runs(workdir):
+    """Summary, every figure and the self-contained report, from synthetic runs in place of simulate/analyse."""
+    runs = expand_design(load_config(workdir / "config" / "config.yaml"), "quick")
+    for run in runs:
+        write_synthetic_run(workdir / "results" / "runs" / run["run_id"], run,
+                            status="blow_up" if run["sweeps"] == ("friction",) else "steady")
+    result = snakemake(workdir, "--config", "preset=quick")
+    assert result.returncode == 0, result.stderr
+    assert "rule simulate" not in result.stderr and "rule analyse" not in result.stderr
+    for name in ("fig3_profiles", "fig4a_beta", "fig4b_earth_pressure", "fig5_depth_ratio", "fig6_phase_diagram",
+                 "fig7_steepness", "compressibility"):
+        assert (workdir / "results" / "figures" / f"{name}.png").stat().st_size > 0, name
+        assert (workdir / "results" / "figures" / f"{name}.pdf").stat().st_size > 0, name
+    summary = (workdir / "results" / "summary.csv").read_text()
+    assert "blow_up" in summary and "h_star_m" in summary.splitlines()[0]
+    report = snakemake(workdir, "--config", "preset=quick", "--report", "results/report.html")
+    assert report.returncode == 0, report.stderr
+    html = (workdir / "results" / "report.html").read_text()
+    assert "fig6_phase_diagram.png" in html and "summary.csv" in html
+    assert "which holds" in html and "0 point(s)" in html  # the lab caption counts the shipped (empty) file

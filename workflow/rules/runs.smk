@@ -1,0 +1,45 @@
+# One job per run: simulate the scene, then measure its jump. A run that blows up or never
+# reaches a steady state is recorded in sim.nc's `status` (the command still exits 0), so
+# the summary lists it and the other runs go on.
+
+
+rule simulate:
+    output:
+        "results/runs/{run}/sim.nc",
+    log:
+        "logs/simulate/{run}.log",
+    params:
+        seed=lambda wildcards: RUNS[wildcards.run]["seed"],
+        preset=f"--preset {PRESET}" if PRESET else "",
+        scene=SCENE,  # not in the command (simulate reads the config file), but a change reruns
+    threads: 1
+    resources:
+        mem_mb=lambda wildcards: JOB_RESOURCES[wildcards.run]["mem_mb"],
+        runtime=lambda wildcards: JOB_RESOURCES[wildcards.run]["runtime"],
+    priority: lambda wildcards: PRIORITY[wildcards.run]
+    shell:
+        "NUMBA_NUM_THREADS={threads} {PYTHON:q} -m granjump simulate --run-id {wildcards.run}"
+        " --config {CONFIG_FILE:q} {params.preset} --seed {params.seed} -o {output:q} > {log:q} 2>&1"
+
+
+rule analyse:
+    input:
+        "results/runs/{run}/sim.nc",
+    output:
+        jump="results/runs/{run}/jump.nc",
+        figure_jump="results/runs/{run}/jump.png",
+        figure_profiles="results/runs/{run}/profiles.png",
+    log:
+        "logs/analyse/{run}.log",
+    threads: 1
+    resources:
+        mem_mb=lambda wildcards: JOB_RESOURCES[wildcards.run]["mem_mb"],
+    priority: lambda wildcards: PRIORITY[wildcards.run]
+    shell:
+        "{PYTHON:q} -m granjump analyse {input:q} -o {output.jump:q}"
+        " --figure-jump {output.figure_jump:q} --figure-profiles {output.figure_profiles:q} > {log:q} 2>&1"
+
+
+rule runs:
+    input:
+        expand("results/runs/{run}/jump.nc", run=RUNS),
