@@ -1,0 +1,53 @@
+"""Bad input: one line naming the parameter and what would work, exit 2, nothing written."""
+
+import pytest
+
+from granjump import cli
+from granjump.chute import estimate_cost
+from granjump.chute.geometry import scene_geometry
+from granjump.chute.settings import RunParameters, scene_settings
+from granjump.errors import InputError
+
+
+def simulate(argv, tmp_path, capsys):
+    out = tmp_path / "sim.nc"
+    status = cli.main(["simulate", *argv, "-o", str(out)])
+    err = capsys.readouterr().err.strip()
+    return status, err, out
+
+
+@pytest.mark.parametrize("argv, names", [
+    (["--H", "0.12", "--d", "0.04"], ["H/d = 3", "use H >= 0.16 m", "d <= 0.03 m"]),
+    (["--H", "2.0", "--set", "reservoir_height_over_H=0.5"], ["H = 2 m is not below the reservoir", "use H < 1.44 m"]),
+    (["--set", "reservoir_width_min_m=0.1", "--set", "reservoir_width_over_H=0.1"], ["reservoir_width_min_m", "use >="]),
+    (["--set", "incline_length_m=0.5"], ["incline_length_m", "use >= 0.72 m"]),
+    (["--e", "1.3"], ["e = 1.3"]),
+    (["--set", "gain_flx=0.5"], ["unknown scene setting 'gain_flx'"]),
+    (["--set", "max_time_s=1.0e4x"], ["max_time_s", "text, not a number"]),
+    (["--run-id", "zeta20_H0.35"], ["is not a run id"]),
+])
+def test_bad_input_is_one_line_and_writes_nothing(argv, names, tmp_path, capsys):
+    status, err, out = simulate(argv, tmp_path, capsys)
+    assert status == 2
+    assert len(err.splitlines()) == 1
+    for name in names:
+        assert name in err
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_table1_extremes_are_admitted():
+    settings = scene_settings({})
+    for H, d in [(0.35, 0.06), (1.1, 0.04), (0.35, 0.01)]:     # H/d = 5.8 at d = 6 cm is Table 1's lowest
+        scene_geometry(RunParameters(zeta_deg=20.0, H_m=H, d_m=d, mu=0.5, e=0.5), settings)
+
+
+def test_cost_estimate_grows_with_the_scene():
+    base = estimate_cost({"zeta_deg": 20.0, "H_m": 0.35, "d_m": 0.04, "mu": 0.5, "e": 0.5}, {})
+    fine = estimate_cost({"zeta_deg": 20.0, "H_m": 0.35, "d_m": 0.02, "mu": 0.5, "e": 0.5}, {})
+    assert set(base) == {"n_particles", "steps", "particle_steps"}
+    assert base["particle_steps"] == base["n_particles"] * base["steps"]
+    assert fine["n_particles"] > 3 * base["n_particles"] and fine["steps"] == 2 * base["steps"]
+    short = estimate_cost({"zeta_deg": 20.0, "H_m": 0.35, "d_m": 0.04, "mu": 0.5, "e": 0.5}, {"max_time_s": 60.0})
+    assert short["steps"] == base["steps"] // 2
+    with pytest.raises(InputError, match="H/d"):
+        estimate_cost({"zeta_deg": 20.0, "H_m": 0.1, "d_m": 0.04, "mu": 0.5, "e": 0.5}, {})

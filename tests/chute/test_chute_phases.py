@@ -1,0 +1,106 @@
+"""Phase logic and steady criteria on drawn time series."""
+
+import math
+
+import numpy as np
+import pytest
+
+from granjump.chute.phases import (FILL, MEASURE, MEASURED, OPEN, SETTLE, Observation, PhaseMachine,
+                                   failed_criteria, final_status, flux_nonuniformity, steady_figures)
+from granjump.chute.settings import SceneSettings
+
+SETTINGS = SceneSettings()
+PERIOD = 0.045
+D, L = 0.04, 6.0
+
+
+def series(n=200, inflow=30.0, outflow=30.0, holdup=400.0, drift=0.0, toe=2.7, toe_wander=0.0, depth=0.2):
+    t = PERIOD * np.arange(1, n + 1)
+    rng = np.random.default_rng(0)
+    return dict(time=t, inflow_raw=inflow + rng.normal(0, 1.0, n), outflow_raw=outflow + rng.normal(0, 1.0, n),
+                holdup=holdup * (1 + drift * t / t[-1]), toe=toe + toe_wander * t / t[-1],
+                incoming_depth=np.full(n, depth))
+
+
+def figures(**kw):
+    s = series(**kw)
+    return steady_figures(s["time"], s["inflow_raw"], s["outflow_raw"], s["holdup"], s["toe"],
+                          s["incoming_depth"], PERIOD, SETTINGS)
+
+
+def test_a_steady_window_passes():
+    f = figures()
+    assert failed_criteria(f, SETTINGS) == []
+    assert final_status(f, 0.01, D, L, SETTINGS) == ("steady", "every steady criterion held over the measuring phase")
+
+
+@pytest.mark.parametrize("change, phrase", [
+    (dict(outflow=32.0), "mismatch"),
+    (dict(drift=0.05), "hold-up drift"),
+    (dict(toe_wander=0.6), "toe travel"),
+])
+def test_each_criterion_can_fail(change, phrase):
+    failed = failed_criteria(figures(**change), SETTINGS)
+    assert len(failed) == 1 and phrase in failed[0]
+
+
+def test_outcomes_no_jump_and_thin_incoming():
+    s = series()
+    s["toe"][::2] = np.nan
+    s["toe"][1::4] = np.nan
+    lost = steady_figures(s["time"], s["inflow_raw"], s["outflow_raw"], s["holdup"], s["toe"],
+                          s["incoming_depth"], PERIOD, SETTINGS)
+    assert final_status(lost, 0.01, D, L, SETTINGS)[0] == "no_jump"
+    assert final_status(figures(depth=4.0 * D), 0.01, D, L, SETTINGS)[0] == "thin_incoming"
+    assert final_status(figures(), 0.2, D, L, SETTINGS)[0] == "not_steady"
+
+
+def test_stopped_inflow_gives_infinite_mismatch_not_an_error():
+    f = figures(inflow=0.0, outflow=0.0)
+    assert math.isinf(f["flux_mismatch"]) or f["flux_mismatch"] > 1
+
+
+def test_flux_uniformity():
+    x = 0.05 + 0.1 * np.arange(60)       # cell centres; 56 lie in [0.2, 5.8]
+    q = np.full(x.size, 30.0)
+    q[30] = 33.0
+    assert flux_nonuniformity(x, q, 0.2, 5.8) == pytest.approx((3.0 - 3.0 / 56) / (30.0 + 3.0 / 56), rel=1e-9)
+
+
+def run_machine(machine, observations, steady=lambda t0: True):
+    opened = []
+    for obs in observations:
+        opened.append(machine.advance(obs, steady))
+        if machine.state.finished:
+            break
+    return opened
+
+
+def test_phases_fill_open_settle_measure_in_order():
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0)
+    toe = lambda t: 5.0 - t  # the deposit climbs at 1 m/s
+    observations = [Observation(time=PERIOD * k, inflow=30.0, holdup=300.0, toe_position=toe(PERIOD * k))
+                    for k in range(1, 3000)]
+    seen = []
+    for obs in observations:
+        machine.advance(obs, lambda t0: True)
+        seen.append(machine.phase)
+        if machine.state.finished:
+            break
+    assert [p for k, p in enumerate(seen) if k == 0 or p != seen[k - 1]] == [FILL, OPEN, SETTLE, MEASURE]
+    assert machine.state.status == MEASURED
+    assert machine.state.measure_end - machine.state.measure_start == pytest.approx(2.0 * 10.0, abs=PERIOD)
+
+
+def test_flow_stopped_and_max_time_end_the_run():
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0)
+    obs = [Observation(PERIOD * k, 30.0 if k < 100 else 0.0, 300.0, math.nan) for k in range(1, 400)]
+    run_machine(machine, obs)
+    assert machine.state.status == "flow_stopped"
+    machine = PhaseMachine(SETTINGS.replace(fill_max_s=5.0, max_time_s=5.0), L, flux_floor=1.0)
+    run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, math.nan) for k in range(1, 400)])
+    assert machine.state.status == "no_jump"
+    machine = PhaseMachine(SETTINGS.replace(fill_max_s=30.0, max_time_s=30.0), L, flux_floor=1.0)
+    run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, 2.0) for k in range(1, 1000)],
+                steady=lambda t0: False)
+    assert machine.state.status == "not_steady" and "max_time_s" in machine.state.reason
