@@ -55,14 +55,17 @@ def jump_figure(sim: xr.Dataset, jump: xr.Dataset, path: str | os.PathLike) -> N
     fig = Figure(figsize=(11, 4.2))
     ax = fig.add_subplot()
     mesh = ax.pcolormesh(_edges(x), _edges(z), np.ma.masked_less(phi, MIN_AREA_FRACTION),
-                         cmap="viridis", vmin=0.0, vmax=max(0.9, float(np.nanmax(phi, initial=0.0))),
+                         cmap="Blues", vmin=0.0, vmax=max(0.9, float(np.nanmax(phi, initial=0.0))),
                          shading="flat")
     fig.colorbar(mesh, ax=ax, label="area fraction φ (–)", pad=0.01)
     empty = ~(np.nan_to_num(phi) >= MIN_AREA_FRACTION)
     u = np.ma.masked_where(empty, np.nan_to_num(sim["velocity_x"].transpose("z", "x").values))
     w = np.ma.masked_where(empty, np.nan_to_num(sim["velocity_z"].transpose("z", "x").values))
     if (~empty).any():
-        ax.streamplot(x, z, u, w, color="white", linewidth=0.6, density=(3.0, 1.2), arrowsize=0.6)
+        ax.streamplot(x, z, u, w, color="black", linewidth=0.6, density=(4.0, 2.0), arrowsize=0.6)
+        if (u < 0).any():
+            ax.contour(x, z, u.filled(np.nan), levels=[0.0], colors="gold", linewidths=1.5)
+            ax.plot([], [], color="gold", linewidth=1.5, label="u = 0 (edge of the backflow)")
     top = 0.0
     if "surface_x" in jump.variables:
         sx, sh = jump["surface_x"].values, jump["surface_h"].values
@@ -94,7 +97,8 @@ def jump_figure(sim: xr.Dataset, jump: xr.Dataset, path: str | os.PathLike) -> N
                      fontsize=10)
     else:
         ax.set_title(f"{run}: {jump.attrs.get('analysis_reason', 'no jump measured')}", fontsize=9)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
     _save(fig, path)
 
 
@@ -116,14 +120,16 @@ def profiles_figure(jump: xr.Dataset, path: str | os.PathLike) -> None:
         ax.plot(u, z, "D", color="tab:blue", markersize=4, label="DEM, cell averages")
         ax.plot(fit, z, "-", color="tab:green", label="Eq. 3 fit")
         depth_name = "h" if side == "before" else "h_star"
-        ax.axhline(_scalar(jump, depth_name), color="grey", linestyle=":", linewidth=0.8)
+        ax.axhline(_scalar(jump, depth_name), color="grey", linestyle=":", linewidth=0.8,
+                   label="h" if side == "before" else "h*")
         ax.text(0.03, 0.97,
                 f"x = {_scalar(jump, 'station_x' + suffix):.2f} m\n"
                 f"u_b = {_scalar(jump, 'bagnold_u_b' + suffix):.3f} m/s\n"
                 f"A = {_scalar(jump, 'bagnold_A' + suffix):.4f}\n"
                 f"R² = {_scalar(jump, 'bagnold_r2' + suffix):.3f}\n"
                 f"β = {_scalar(jump, 'beta' + suffix):.3f}",
-                transform=ax.transAxes, va="top", fontsize=8)
+                transform=ax.transAxes, va="top", fontsize=8,
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
         filled = np.isfinite(u)
         if filled.any():
             ax.set_ylim(0.0, 1.15 * float(z[filled].max()))

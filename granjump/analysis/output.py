@@ -1,0 +1,130 @@
+"""jump.nc: the measured quantities with units and long names, written atomically."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import xarray as xr
+
+from granjump.analysis.measure import JumpMeasurement
+from granjump.analysis.simfile import STEADY_FIGURES
+from granjump.provenance import atomic_output, provenance_attrs
+
+#: every scalar of jump.nc: name → (units, long name)
+SCALARS: dict[str, tuple[str, str]] = {
+    "x_start": ("m", "jump start: where the averaged surface stops being parallel to the bed"),
+    "x_end": ("m", "jump end: where the averaged surface's slope becomes constant"),
+    "L": ("m", "jump length x_end - x_start"),
+    "h": ("m", "incoming depth (highest grain, fitted level at the start)"),
+    "h_star": ("m", "outgoing depth (highest grain, fitted level at the end)"),
+    "h_mass": ("m", "incoming mass-equivalent depth: integral of phi dz over the bulk phi"),
+    "h_star_mass": ("m", "outgoing mass-equivalent depth: integral of phi dz over the bulk phi"),
+    "u_mean": ("m s-1", "incoming mass-weighted depth-averaged velocity"),
+    "u_star_mean": ("m s-1", "outgoing mass-weighted depth-averaged velocity"),
+    "phi": ("1", "incoming depth-averaged area fraction, integral of phi dz / h"),
+    "phi_star": ("1", "outgoing depth-averaged area fraction, integral of phi dz / h_star"),
+    "rho_mean": ("kg m-2", "incoming depth-averaged mass density, integral of rho dz / h"),
+    "rho_star_mean": ("kg m-2", "outgoing depth-averaged mass density, integral of rho dz / h_star"),
+    "mass_flux": ("kg s-1", "incoming mass flux, integral of rho u dz at the upstream station"),
+    "mass_flux_star": ("kg s-1", "outgoing mass flux, integral of rho u dz at the downstream station"),
+    "Fr": ("1", "incoming Froude number u_mean / sqrt(g h cos zeta)"),
+    "Fr_star": ("1", "outgoing Froude number u_star_mean / sqrt(g h_star cos zeta)"),
+    "Fr_horizontal": ("1", "incoming Froude number, horizontal-bed form u_mean / sqrt(g h)"),
+    "Fr_star_horizontal": ("1", "outgoing Froude number, horizontal-bed form u_star_mean / sqrt(g h_star)"),
+    "zeta0": ("rad", "angle of the outgoing free surface to the horizontal, zeta - atan(dh/dx)"),
+    "surface_slope_out": ("1", "slope dh/dx of the outgoing free surface relative to the bed"),
+    "bagnold_A": ("1", "Bagnold prefactor A of Eq. 3, incoming profile"),
+    "bagnold_u_b": ("m s-1", "basal slip velocity u_b at z0 of Eq. 3, incoming profile"),
+    "bagnold_r2": ("1", "coefficient of determination of the incoming Eq. 3 fit"),
+    "bagnold_A_star": ("1", "Bagnold prefactor A of Eq. 3, outgoing profile"),
+    "bagnold_u_b_star": ("m s-1", "basal slip velocity u_b at z0 of Eq. 3, outgoing profile"),
+    "bagnold_r2_star": ("1", "coefficient of determination of the outgoing Eq. 3 fit"),
+    "beta": ("1", "incoming Boussinesq coefficient <u^2>/u_mean^2 of the mean-flow profile"),
+    "beta_star": ("1", "outgoing Boussinesq coefficient <u^2>/u_mean^2 of the mean-flow profile"),
+    "velocity_gradient": ("s-1", "d u_mean / dx at the upstream station"),
+    "velocity_gradient_star": ("s-1", "d u_mean / dx at the downstream station"),
+    "k_sh": ("1", "incoming earth-pressure coefficient, Savage-Hutter Eq. 4"),
+    "k_sh_star": ("1", "outgoing earth-pressure coefficient, Savage-Hutter Eq. 4"),
+    "k_sh_passive": ("1", "1 where k_sh is passive (d u_mean/dx < 0), 0 where active"),
+    "k_sh_star_passive": ("1", "1 where k_sh_star is passive (d u_mean/dx < 0), 0 where active"),
+    "k_measured": ("1", "incoming earth-pressure coefficient, integral sigma_xx dz / integral sigma_zz dz"),
+    "k_star_measured": ("1", "outgoing earth-pressure coefficient, integral sigma_xx dz / integral sigma_zz dz"),
+    "mu_e": ("1", "effective basal friction over the jump, integral tau_b dx / integral sigma_b dx"),
+    "S": ("1", "jump steepness (h_star - h) / L"),
+    "compressibility": ("1", "phi_star / phi"),
+    "recirculation": ("1", "1 if the time-averaged field flows backwards inside the jump, else 0"),
+    "recirculation_area": ("m2", "area of the backflow cells inside the jump"),
+    "h_ratio": ("1", "measured sequent-depth ratio h_star / h"),
+    "h_ratio_mass": ("1", "sequent-depth ratio of the mass-equivalent depths h_star_mass / h_mass"),
+    "h_ratio_relation": ("1", "h_star / h of the general jump relation with the measured inputs and k"),
+    "h_ratio_relation_sh": ("1", "h_star / h of the general jump relation with the Savage-Hutter k"),
+    "h_ratio_belanger": ("1", "Belanger's h_star / h at the measured Fr"),
+    "momentum_residual": ("1", "momentum budget residual over the control volume / incoming momentum flux"),
+    "mass_flux_nonuniformity": ("1", "max relative deviation of the mass flux from its mean along the fit window"),
+    "station_x": ("m", "position of the upstream station"),
+    "station_x_star": ("m", "position of the downstream station"),
+    "fit_window_start": ("m", "upstream end of the surface fit's window"),
+    "fit_window_end": ("m", "downstream end of the surface fit's window"),
+}
+SCALARS.update({name: (units, f"{name.replace('_', ' ')} (copied from sim.nc)")
+                for name, units in STEADY_FIGURES.values()})
+
+PROFILES: dict[str, tuple[str, str]] = {
+    "profile_z": ("m", "height of the profile cells above the bed"),
+    "profile_u_before": ("m s-1", "mass-weighted velocity at the upstream station"),
+    "profile_u_after": ("m s-1", "mass-weighted velocity at the downstream station"),
+    "profile_phi_before": ("1", "area fraction at the upstream station"),
+    "profile_phi_after": ("1", "area fraction at the downstream station"),
+    "profile_u_fit_before": ("m s-1", "Eq. 3 fitted to the upstream profile"),
+    "profile_u_fit_after": ("m s-1", "Eq. 3 fitted to the downstream profile"),
+}
+SURFACE: dict[str, tuple[str, str]] = {
+    "surface_x": ("m", "surface cell centres along the bed"),
+    "surface_h": ("m", "free surface (highest grain) averaged over the snapshots"),
+    "surface_h_fit": ("m", "three-segment fit of the averaged free surface over the fit window"),
+}
+#: provenance keys of sim.nc kept under a sim_ prefix, since jump.nc carries its own
+_PROVENANCE = tuple(provenance_attrs())
+
+
+def _attr_value(value):
+    if isinstance(value, (bool, np.bool_)):
+        return int(value)
+    return value
+
+
+def jump_dataset(measurement: JumpMeasurement, sim_attrs: dict) -> xr.Dataset:
+    """The jump.nc dataset: scalars (and ``_err``), profiles, surface, attributes."""
+    data = {}
+    for name, (units, long_name) in SCALARS.items():
+        value = float(measurement.values.get(name, math.nan))
+        data[name] = xr.DataArray(value, attrs={"units": units, "long_name": long_name})
+        if name in measurement.errors:
+            data[f"{name}_err"] = xr.DataArray(float(measurement.errors[name]),
+                                               attrs={"units": units, "long_name": f"uncertainty of {name}"})
+    if measurement.profiles is not None:
+        for name, (units, long_name) in PROFILES.items():
+            data[name] = xr.DataArray(measurement.profiles[name], dims="z_profile",
+                                      attrs={"units": units, "long_name": long_name})
+    if measurement.surface_x is not None:
+        curves = {"surface_x": measurement.surface_x, "surface_h": measurement.surface_h,
+                  "surface_h_fit": (measurement.surface_h_fit if measurement.surface_h_fit is not None
+                                    else np.full_like(measurement.surface_x, np.nan))}
+        for name, (units, long_name) in SURFACE.items():
+            data[name] = xr.DataArray(curves[name], dims="x_surface", attrs={"units": units, "long_name": long_name})
+    attrs = {(f"sim_{k}" if k in _PROVENANCE else k): _attr_value(v) for k, v in sim_attrs.items()}
+    attrs.setdefault("status", "unknown")
+    attrs.update(provenance_attrs())
+    attrs["analysis_status"] = measurement.status
+    attrs["analysis_reason"] = "; ".join(measurement.reasons) or "every quantity measured"
+    attrs["analysis_warnings"] = "; ".join(measurement.warnings) or "none"
+    return xr.Dataset(data, attrs=attrs)
+
+
+def write_jump(dataset: xr.Dataset, path: str | os.PathLike) -> None:
+    """Write jump.nc atomically (NetCDF 4, compressed arrays)."""
+    encoding = {name: {"zlib": True, "complevel": 4} for name, var in dataset.data_vars.items() if var.ndim}
+    with atomic_output(path) as tmp:
+        dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)

@@ -1,0 +1,125 @@
+r"""The time-averaged free surface and its continuous three-segment fit.
+
+The paper's jump starts where the averaged surface stops being parallel to the bed and ends
+where its slope becomes constant. Rather than thresholds on a noisy derivative, the surface
+h(x) over a window is fitted by the continuous piecewise-linear model
+
+    h(x) = h_in                                         x ≤ x_s   (incoming flow, parallel to the bed)
+         = h_in + (h_end − h_in)(x − x_s)/(x_e − x_s)   x_s < x < x_e   (the jump)
+         = h_end + s_out (x − x_e)                      x ≥ x_e   (outgoing flow, constant slope)
+
+For fixed breakpoints (x_s, x_e) the model is linear in (h_in, h_end, s_out), so the sum of
+squared residuals is minimised exactly by least squares; the breakpoints are found by a grid
+search over the surface cells followed by a Nelder–Mead refinement of that profiled sum.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+#: penalty returned for breakpoints outside their allowed range (m², far above any residual sum)
+_OUT_OF_RANGE = 1e30
+
+
+@dataclass(frozen=True)
+class SurfaceFit:
+    """The fitted jump geometry: breakpoints (m), levels (m), outgoing slope dh/dx (1), rms residual (m)."""
+
+    x_start: float
+    x_end: float
+    h_in: float
+    h_end: float
+    slope_out: float
+    rms: float
+
+    def height(self, x):
+        """The fitted surface h(x) (m)."""
+        basis = segment_basis(np.asarray(x, dtype=float), self.x_start, self.x_end)
+        return basis @ np.array([self.h_in, self.h_end, self.slope_out])
+
+
+def mean_surface(free_surface: np.ndarray, min_occupied_fraction: float) -> np.ndarray:
+    """Average the (snapshot, x) highest-grain surfaces over snapshots (m).
+
+    A cell occupied in fewer than ``min_occupied_fraction`` of the snapshots is NaN.
+    """
+    snapshots = np.asarray(free_surface, dtype=float)
+    occupied = np.isfinite(snapshots).sum(axis=0)
+    total = np.where(occupied > 0, np.nansum(snapshots, axis=0), np.nan)
+    enough = occupied >= max(1.0, min_occupied_fraction * snapshots.shape[0])
+    return np.where(enough, total / np.maximum(occupied, 1), np.nan)
+
+
+def segment_basis(x: np.ndarray, x_start: float, x_end: float) -> np.ndarray:
+    """The (n, 3) design matrix of the model in (h_in, h_end, s_out) for breakpoints x_s < x_e."""
+    ramp = np.clip((x - x_start) / (x_end - x_start), 0.0, 1.0)
+    return np.stack([1.0 - ramp, ramp, np.clip(x - x_end, 0.0, None)], axis=-1)
+
+
+def _least_squares(basis: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients (..., 3) and residual sums (...) of h ≈ basis·c for a stack of designs (..., n, 3)."""
+    normal = np.einsum("...ni,...nj->...ij", basis, basis)
+    rhs = np.einsum("...ni,n->...i", basis, h)
+    coeffs = np.linalg.solve(normal, rhs[..., None])[..., 0]
+    residual = np.einsum("...ni,...i->...n", basis, coeffs) - h
+    return coeffs, np.einsum("...n,...n->...", residual, residual)
+
+
+def fit_three_segments(
+    x: np.ndarray,
+    h: np.ndarray,
+    min_segment_cells: int,
+    start_range: tuple[float, float] | None = None,
+    end_range: tuple[float, float] | None = None,
+) -> SurfaceFit:
+    """Least-squares continuous three-segment fit of the surface h(x) (finite values only).
+
+    Each of the flat and outgoing segments keeps at least ``min_segment_cells`` cells; the
+    ramp is at least one cell long. ``start_range`` and ``end_range`` (m) restrict the
+    breakpoints' search (the bootstrap refits search near the nominal fit).
+    """
+    keep = np.isfinite(x) & np.isfinite(h)
+    x, h = np.asarray(x, dtype=float)[keep], np.asarray(h, dtype=float)[keep]
+    if x.size < 2 * min_segment_cells + 1:
+        raise ValueError(f"{x.size} surface cells are too few for a three-segment fit")
+    cell = float(np.median(np.diff(x)))
+    lowest_start = x[min_segment_cells - 1]
+    highest_end = x[-min_segment_cells]
+    start_lo, start_hi = start_range if start_range else (lowest_start, highest_end)
+    end_lo, end_hi = end_range if end_range else (lowest_start, highest_end)
+    start_lo, end_hi = max(start_lo, lowest_start), min(end_hi, highest_end)
+
+    def allowed(x_s: float, x_e: float) -> bool:
+        return start_lo <= x_s <= start_hi and end_lo <= x_e <= end_hi and x_e - x_s >= cell
+
+    starts = x[(x >= start_lo) & (x <= start_hi)]
+    ends = x[(x >= end_lo) & (x <= end_hi)]
+    best = (np.inf, np.nan, np.nan)
+    for x_s in starts:
+        candidates = ends[ends - x_s >= cell * (1.0 - 1e-9)]
+        if candidates.size == 0:
+            continue
+        basis = segment_basis(x[None, :], x_s, candidates[:, None])
+        _, sse = _least_squares(basis, h)
+        i = int(np.argmin(sse))
+        if sse[i] < best[0]:
+            best = (float(sse[i]), float(x_s), float(candidates[i]))
+    if not np.isfinite(best[0]):
+        raise ValueError("no admissible breakpoints for a three-segment fit in the window")
+
+    def profiled_sse(breaks: np.ndarray) -> float:
+        x_s, x_e = float(breaks[0]), float(breaks[1])
+        if not allowed(x_s, x_e):
+            return _OUT_OF_RANGE
+        return float(_least_squares(segment_basis(x, x_s, x_e), h)[1])
+
+    simplex = np.array([[best[1], best[2]], [best[1] + 0.5 * cell, best[2]], [best[1], best[2] + 0.5 * cell]])
+    result = minimize(profiled_sse, simplex[0], method="Nelder-Mead",
+                      options={"initial_simplex": simplex, "xatol": 1e-3 * cell, "fatol": 1e-12 * (1.0 + best[0])})
+    x_s, x_e = (result.x if result.fun < best[0] else np.array(best[1:]))
+    coeffs, sse = _least_squares(segment_basis(x, x_s, x_e), h)
+    return SurfaceFit(float(x_s), float(x_e), float(coeffs[0]), float(coeffs[1]), float(coeffs[2]),
+                      float(np.sqrt(sse / x.size)))

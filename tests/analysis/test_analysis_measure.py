@@ -1,0 +1,123 @@
+"""End to end on synthetic sim.nc files: every quantity against the answer the file was built with."""
+
+import math
+
+import numpy as np
+import pytest
+from synthetic_sim import SyntheticJump, build_sim, truth
+
+from granjump.analysis.measure import measure_jump
+from granjump.theory import savage_hutter_k
+
+SURFACE_CELL = 0.04
+
+
+def test_start_and_end_within_one_surface_cell_with_an_uncertainty(default_spec, default_measurement):
+    v, err = default_measurement.values, default_measurement.errors
+    assert abs(v["x_start"] - default_spec.x_start) < SURFACE_CELL
+    assert abs(v["x_end"] - default_spec.x_end) < SURFACE_CELL
+    assert v["L"] == pytest.approx(v["x_end"] - v["x_start"])
+    for name in ("x_start", "x_end", "L", "h", "h_star"):
+        assert 0.0 < err[name] < SURFACE_CELL
+
+
+def test_depths_slope_and_steepness(default_spec, default_measurement):
+    v = default_measurement.values
+    assert v["h"] == pytest.approx(default_spec.h_in, rel=0.01)
+    assert v["h_star"] == pytest.approx(default_spec.h_out, rel=0.01)
+    assert v["zeta0"] == pytest.approx(truth(default_spec)["zeta0"], abs=0.005)
+    assert v["S"] == pytest.approx((v["h_star"] - v["h"]) / v["L"], rel=1e-12)
+    assert v["h_mass"] == pytest.approx(default_spec.h_in, rel=1e-9)
+
+
+def test_the_dead_zone_bends_the_outgoing_slope_when_the_window_reaches_the_gate(default_spec, quick_settings):
+    reaching = measure_jump(build_sim(default_spec), quick_settings.replace(gate_clearance_m=0.0))
+    assert reaching.values["surface_slope_out"] > 2 * default_spec.slope_out
+
+
+def test_depth_averages_froude_and_fluxes(default_spec, default_measurement):
+    v, t = default_measurement.values, truth(default_spec)
+    assert v["u_mean"] == pytest.approx(t["u_mean"], rel=0.005)
+    assert v["phi"] == pytest.approx(default_spec.phi_in, rel=0.005)
+    assert v["phi_star"] == pytest.approx(default_spec.phi_out, rel=0.005)
+    assert v["Fr"] == pytest.approx(t["Fr"], rel=0.005)
+    assert v["Fr_horizontal"] == pytest.approx(v["Fr"] * math.sqrt(math.cos(default_spec.zeta)), rel=1e-12)
+    assert v["mass_flux"] == pytest.approx(t["mass_flux"], rel=1e-9)
+    assert v["mass_flux_star"] == pytest.approx(t["mass_flux"], rel=1e-9)
+    assert v["compressibility"] == pytest.approx(default_spec.phi_out / default_spec.phi_in, rel=0.01)
+    assert v["mass_flux_nonuniformity"] < 1e-9
+
+
+def test_bagnold_parameters_recovered_within_one_percent_at_both_stations(default_spec, default_measurement):
+    v, t = default_measurement.values, truth(default_spec)
+    assert v["bagnold_u_b"] == pytest.approx(default_spec.u_b_in, rel=0.01)
+    assert v["bagnold_A"] == pytest.approx(default_spec.a_in, rel=0.01)
+    assert v["bagnold_u_b_star"] == pytest.approx(t["bagnold_u_b_star"], rel=0.01)
+    assert v["bagnold_A_star"] == pytest.approx(default_spec.a_out, rel=0.01)
+    assert v["bagnold_r2"] > 0.99 and v["bagnold_r2_star"] > 0.99
+
+
+def test_earth_pressure_measured_and_savage_hutter(default_spec, default_measurement):
+    v = default_measurement.values
+    assert v["k_measured"] == pytest.approx(default_spec.k_in, rel=0.005)
+    assert v["k_star_measured"] == pytest.approx(default_spec.k_out, rel=0.005)
+    # uniform incoming flow: active; the outgoing flow thickens and slows: passive
+    assert v["k_sh_passive"] == 0.0 and v["k_sh_star_passive"] == 1.0
+    assert v["k_sh"] == savage_hutter_k(default_spec.mu, default_spec.mu_b, passive=False)
+    assert v["k_sh_star"] == savage_hutter_k(default_spec.mu, default_spec.mu_b, passive=True)
+
+
+def test_jump_on_cell_edges_closes_the_relation_exactly(quick_settings):
+    # Breakpoints on cell edges, a flat outgoing flow and no noise: the measured inputs put into
+    # the general relation must give back the measured h*/h, and μ_e must be the built one.
+    spec = SyntheticJump(x_start=2.48, x_end=3.12, slope_out=0.0, surface_noise=0.0)
+    v = measure_jump(build_sim(spec), quick_settings).values
+    assert v["mu_e"] == pytest.approx(truth(spec)["mu_e"], rel=1e-9)
+    assert v["h_ratio"] == pytest.approx(spec.h_out / spec.h_in, rel=1e-9)
+    assert v["h_ratio_relation"] == pytest.approx(v["h_ratio"], rel=1e-6)
+    assert abs(v["h_ratio_relation"] - v["h_ratio_belanger"]) > 0.1
+
+
+def test_friction_over_the_jump_off_its_cells_within_its_uncertainty(default_spec, default_measurement):
+    v, err = default_measurement.values, default_measurement.errors
+    assert abs(v["mu_e"] - truth(default_spec)["mu_e"]) < err["mu_e"]
+    assert err["mu_e"] < 0.25 * v["mu_e"]
+
+
+def test_complete_synthetic_run_is_ok(default_measurement):
+    assert default_measurement.status == "ok"
+    assert default_measurement.reasons == [] and default_measurement.warnings == []
+    assert default_measurement.profiles["profile_u_fit_before"].shape == default_measurement.profiles["profile_z"].shape
+
+
+def test_run_without_a_jump_measures_nothing_and_says_so(quick_settings):
+    spec = SyntheticJump(h_out=0.12, slope_out=0.0, phi_out=0.62, a_out=0.1, k_out=0.8)
+    measured = measure_jump(build_sim(spec), quick_settings)
+    assert measured.status == "failed"
+    assert "no jump in the domain" in measured.reasons[0]
+    assert all(math.isnan(measured.values.get(name, math.nan)) for name in ("x_start", "h", "Fr", "h_ratio"))
+    assert measured.surface_h is not None  # the averaged surface is still reported
+
+
+def test_run_without_a_measuring_phase_measures_nothing_and_says_so(quick_settings):
+    measured = measure_jump(build_sim(SyntheticJump(measuring=False, status="flow_stopped")), quick_settings)
+    assert measured.status == "failed"
+    assert "no measuring phase" in measured.reasons[0]
+    assert any("flow_stopped" in warning for warning in measured.warnings)
+    assert math.isnan(measured.values.get("x_start", math.nan))
+
+
+def test_missing_fields_leave_the_geometry_and_say_what_is_missing(default_spec, quick_settings):
+    sim = build_sim(default_spec).drop_vars(["stress_xx", "basal_shear_stress"])
+    measured = measure_jump(sim, quick_settings)
+    assert measured.status == "partial"
+    assert "stress_xx" in measured.reasons[0] and "basal_shear_stress" in measured.reasons[0]
+    assert np.isfinite(measured.values["h_ratio"])
+    assert math.isnan(measured.values.get("mu_e", math.nan))
+
+
+def test_missing_run_attributes_are_named(default_spec, quick_settings):
+    sim = build_sim(default_spec)
+    del sim.attrs["mu_b"]
+    measured = measure_jump(sim, quick_settings)
+    assert measured.status == "failed" and "mu_b" in measured.reasons[0]

@@ -1,0 +1,53 @@
+"""The three-segment fit of the averaged free surface: start and end within one cell."""
+
+import numpy as np
+import pytest
+
+from granjump.analysis.surface import SurfaceFit, fit_three_segments, mean_surface
+
+CELL = 0.04
+X = (np.arange(110) + 0.5) * CELL + 1.0  # a window 4.4 m long, cells one grain wide
+
+
+def piecewise(x_start, x_end, h_in, h_end, slope_out):
+    return SurfaceFit(x_start, x_end, h_in, h_end, slope_out, 0.0).height(X)
+
+
+def test_noise_free_surface_gives_back_every_parameter():
+    truth = (2.513, 3.071, 0.12, 0.36, 0.04)
+    fit = fit_three_segments(X, piecewise(*truth), min_segment_cells=3)
+    got = (fit.x_start, fit.x_end, fit.h_in, fit.h_end, fit.slope_out)
+    assert got == pytest.approx(truth, rel=1e-6, abs=1e-7)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("truth", [(2.513, 3.071, 0.12, 0.36, 0.04), (2.2, 3.5, 0.2, 0.5, 0.0),
+                                   (3.01, 3.17, 0.1, 0.3, -0.02)])
+def test_noisy_averaged_surface_gives_start_and_end_within_one_cell(seed, truth):
+    rng = np.random.default_rng(seed)
+    snapshots = piecewise(*truth)[None, :] + rng.normal(0.0, 0.5 * CELL, (100, X.size))
+    fit = fit_three_segments(X, mean_surface(snapshots, 0.5), min_segment_cells=3)
+    assert abs(fit.x_start - truth[0]) < CELL
+    assert abs(fit.x_end - truth[1]) < CELL
+
+
+def test_search_ranges_confine_the_breakpoints():
+    h = piecewise(2.5, 3.1, 0.12, 0.36, 0.0)
+    fit = fit_three_segments(X, h, 3, start_range=(1.5, 2.0), end_range=(3.4, 3.6))
+    assert 1.5 <= fit.x_start <= 2.0 and 3.4 <= fit.x_end <= 3.6
+
+
+def test_too_few_cells_are_refused():
+    with pytest.raises(ValueError):
+        fit_three_segments(X[:6], piecewise(2.5, 3.1, 0.1, 0.3, 0.0)[:6], min_segment_cells=3)
+
+
+def test_rarely_occupied_cells_leave_the_average():
+    snapshots = np.full((10, 3), np.nan)
+    snapshots[:, 0] = 0.1
+    snapshots[:4, 1] = 0.2  # occupied in 4 of 10 snapshots
+    snapshots[:6, 2] = 0.3
+    averaged = mean_surface(snapshots, 0.5)
+    assert averaged[0] == pytest.approx(0.1)
+    assert np.isnan(averaged[1])
+    assert averaged[2] == pytest.approx(0.3)
