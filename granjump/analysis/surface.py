@@ -22,6 +22,12 @@ from scipy.optimize import minimize
 
 #: penalty returned for breakpoints outside their allowed range (m², far above any residual sum)
 _OUT_OF_RANGE = 1e30
+#: relative slack on "the ramp is at least one cell long" for breakpoints on cell centres
+_CELL_SLACK = 1e-9
+#: the Nelder–Mead refinement stops at breakpoints this fine (fraction of a cell) ...
+_BREAKPOINT_TOLERANCE = 1e-3
+#: ... or at this relative change of the residual sum
+_RESIDUAL_TOLERANCE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -99,7 +105,7 @@ def fit_three_segments(
     ends = x[(x >= end_lo) & (x <= end_hi)]
     best = (np.inf, np.nan, np.nan)
     for x_s in starts:
-        candidates = ends[ends - x_s >= cell * (1.0 - 1e-9)]
+        candidates = ends[ends - x_s >= cell * (1.0 - _CELL_SLACK)]
         if candidates.size == 0:
             continue
         basis = segment_basis(x[None, :], x_s, candidates[:, None])
@@ -118,7 +124,8 @@ def fit_three_segments(
 
     simplex = np.array([[best[1], best[2]], [best[1] + 0.5 * cell, best[2]], [best[1], best[2] + 0.5 * cell]])
     result = minimize(profiled_sse, simplex[0], method="Nelder-Mead",
-                      options={"initial_simplex": simplex, "xatol": 1e-3 * cell, "fatol": 1e-12 * (1.0 + best[0])})
+                      options={"initial_simplex": simplex, "xatol": _BREAKPOINT_TOLERANCE * cell,
+                               "fatol": _RESIDUAL_TOLERANCE * (1.0 + best[0])})
     x_s, x_e = (result.x if result.fun < best[0] else np.array(best[1:]))
     coeffs, sse = _least_squares(segment_basis(x, x_s, x_e), h)
     return SurfaceFit(float(x_s), float(x_e), float(coeffs[0]), float(coeffs[1]), float(coeffs[2]),

@@ -23,6 +23,8 @@ JUMP_VIEW_HEADROOM = 0.3
 #: cells with less area fraction are left blank and carry no streamline
 MIN_AREA_FRACTION = 0.05
 PNG_DPI = 150
+#: streamlines per axis length (along x, along z) of the jump picture
+STREAMLINE_DENSITY = (4.0, 2.0)
 
 
 def _save(fig: Figure, path: str | os.PathLike) -> None:
@@ -62,7 +64,7 @@ def jump_figure(sim: xr.Dataset, jump: xr.Dataset, path: str | os.PathLike) -> N
     u = np.ma.masked_where(empty, np.nan_to_num(sim["velocity_x"].transpose("z", "x").values))
     w = np.ma.masked_where(empty, np.nan_to_num(sim["velocity_z"].transpose("z", "x").values))
     if (~empty).any():
-        ax.streamplot(x, z, u, w, color="black", linewidth=0.6, density=(4.0, 2.0), arrowsize=0.6)
+        ax.streamplot(x, z, u, w, color="black", linewidth=0.6, density=STREAMLINE_DENSITY, arrowsize=0.6)
         if (u < 0).any():
             ax.contour(x, z, u.filled(np.nan), levels=[0.0], colors="gold", linewidths=1.5)
             ax.plot([], [], color="gold", linewidth=1.5, label="u = 0 (edge of the backflow)")

@@ -46,6 +46,9 @@ import math
 
 import numpy as np
 
+#: a root of (G) counts as real when its imaginary part is below this fraction of the largest root
+REAL_ROOT_TOLERANCE = 1e-9
+
 
 def belanger_ratio(froude: float) -> float:
     """Bélanger's sequent-depth ratio h*/h = (√(1 + 8 Fr²) − 1)/2 of a hydraulic jump."""
@@ -99,6 +102,6 @@ def general_jump_ratio(
         return math.nan
     roots = np.roots(jump_relation_coefficients(*inputs))
     scale = max(1.0, float(np.max(np.abs(roots))))
-    real = roots[np.abs(roots.imag) <= 1e-9 * scale].real
+    real = roots[np.abs(roots.imag) <= REAL_ROOT_TOLERANCE * scale].real
     positive = real[real > 0.0]
     return float(positive.max()) if positive.size else math.nan

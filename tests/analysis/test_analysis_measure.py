@@ -121,3 +121,9 @@ def test_missing_run_attributes_are_named(default_spec, quick_settings):
     del sim.attrs["mu_b"]
     measured = measure_jump(sim, quick_settings)
     assert measured.status == "failed" and "mu_b" in measured.reasons[0]
+
+
+def test_measuring_phase_without_snapshots_measures_nothing(default_spec, quick_settings):
+    sim = build_sim(default_spec).isel(snapshot=slice(0, 0))  # what the writer leaves with no snapshot
+    measured = measure_jump(sim, quick_settings)
+    assert measured.status == "failed" and "free-surface snapshot" in measured.reasons[0]
