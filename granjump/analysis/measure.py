@@ -3,7 +3,9 @@
 Choices, each a setting in :class:`~granjump.analysis.settings.AnalysisSettings`:
 
 * The jump's geometry comes from the three-segment fit of the averaged surface over a window
-  from ``fit_start_m`` to ``gate_clearance_m`` before the gate. h and h* are the fitted
+  from ``fit_start_m`` to ``gate_clearance_m`` before the gate, or to
+  ``dead_zone_margin_over_d`` · d before the dead zone's edge if that lies further upstream
+  (the heap's columns are those whose grains next to the bed stand still). h and h* are the fitted
   levels at the jump's start and end, x_s and x_e its breakpoints, ζ₀ = ζ − atan(dh/dx) the
   outgoing surface's angle to the horizontal. Their uncertainty combines in quadrature the
   standard deviation over bootstrap resamples of the snapshots and the largest change when
@@ -31,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
-from granjump.analysis import budget, profiles, recirculation, simfile, surface
+from granjump.analysis import budget, deadzone, profiles, recirculation, simfile, surface
 from granjump.analysis.settings import AnalysisSettings
 from granjump.theory import belanger_ratio, bagnold_velocity, general_jump_ratio, savage_hutter_k
 
@@ -81,6 +83,19 @@ def _window(x_surface, h_mean, start, end):
     return x_surface[inside], h_mean[inside]
 
 
+def measure_dead_zone(sim: xr.Dataset, run: simfile.RunConstants, settings: AnalysisSettings) -> float:
+    """Upstream edge of the static heap against the gate (m), NaN without fields or heap."""
+    if simfile.missing_variables(sim, ("x", "z", "velocity_x", "area_fraction")):
+        return math.nan
+    x, z = np.asarray(sim["x"].values, dtype=float), np.asarray(sim["z"].values, dtype=float)
+    static = deadzone.static_columns(
+        z, np.asarray(sim["velocity_x"].transpose("z", "x").values, dtype=float),
+        np.asarray(sim["area_fraction"].transpose("z", "x").values, dtype=float),
+        settings.static_layer_over_d * run.diameter,
+        settings.static_speed_over_sqrt_gd * math.sqrt(run.g * run.diameter), settings.min_area_fraction)
+    return deadzone.dead_zone_start(x, static, run.gate_x, _cell_size(sim, "field_dx_m", "x"))
+
+
 def measure_geometry(sim: xr.Dataset, run: simfile.RunConstants, settings: AnalysisSettings,
                      out: JumpMeasurement) -> surface.SurfaceFit | None:
     """Fit the averaged surface, test that it holds a jump, and estimate the fit's uncertainty."""
@@ -89,6 +104,12 @@ def measure_geometry(sim: xr.Dataset, run: simfile.RunConstants, settings: Analy
     h_mean = surface.mean_surface(snapshots, settings.min_occupied_fraction)
     out.surface_x, out.surface_h = x_surface, h_mean
     window_end = run.gate_x - settings.gate_clearance_m
+    heap = measure_dead_zone(sim, run, settings)
+    out.values["dead_zone_start"] = heap
+    if heap - settings.dead_zone_margin_over_d * run.diameter < window_end:
+        window_end = heap - settings.dead_zone_margin_over_d * run.diameter
+        out.warnings.append(f"the dead zone reaches x = {heap:.2f} m, so the fit window ends at {window_end:.2f} m "
+                            f"rather than {settings.gate_clearance_m:g} m before the gate")
     out.values["fit_window_start"], out.values["fit_window_end"] = settings.fit_start_m, window_end
     x, h = _window(x_surface, h_mean, settings.fit_start_m, window_end)
     try:
@@ -140,6 +161,23 @@ def measure_geometry(sim: xr.Dataset, run: simfile.RunConstants, settings: Analy
         out.values[name] = value
         out.errors[name] = math.hypot(spread, window_spread[name])
     return fit
+
+
+def relation_uncertainty(inputs: dict[str, float], depth: float, depth_err: float, length: float,
+                         length_err: float, mu_e_err: float) -> float:
+    """Uncertainty of the relation's h*/h from those of h, L and μ_e, added in quadrature.
+
+    Each input is moved by its uncertainty alone: h → h + σ_h changes Fr ∝ h^{-1/2} and
+    λ = L/h; L → L + σ_L changes λ; μ_e → μ_e + σ_μ changes δ = tan ζ − μ_e.
+    """
+    nominal = general_jump_ratio(**inputs)
+    moved_depth = depth + depth_err
+    variants = (
+        dict(inputs, froude=inputs["froude"] * math.sqrt(depth / moved_depth), length_ratio=length / moved_depth),
+        dict(inputs, length_ratio=(length + length_err) / depth),
+        dict(inputs, slope_minus_friction=inputs["slope_minus_friction"] - mu_e_err),
+    )
+    return math.sqrt(sum((general_jump_ratio(**variant) - nominal) ** 2 for variant in variants))
 
 
 def _field_arrays(sim: xr.Dataset) -> dict[str, np.ndarray]:
@@ -227,8 +265,12 @@ def measure_flow(sim: xr.Dataset, run: simfile.RunConstants, fit: surface.Surfac
                            density_ratio=avg["out"].density / avg["in"].density,
                            slope_minus_friction=math.tan(zeta) - v["mu_e"],
                            beta=v["beta"], beta_star=v["beta_star"])
-    v["h_ratio_relation"] = general_jump_ratio(**relation_inputs, k=v["k_measured"], k_star=v["k_star_measured"])
-    v["h_ratio_relation_sh"] = general_jump_ratio(**relation_inputs, k=v["k_sh"], k_star=v["k_sh_star"])
+    for name, k_in, k_out in (("h_ratio_relation", v["k_measured"], v["k_star_measured"]),
+                              ("h_ratio_relation_sh", v["k_sh"], v["k_sh_star"])):
+        inputs = dict(relation_inputs, k=k_in, k_star=k_out)
+        v[name] = general_jump_ratio(**inputs)
+        out.errors[name] = relation_uncertainty(inputs, fit.h_in, out.errors["h"], out.values["L"],
+                                                out.errors["L"], out.errors["mu_e"])
     v["h_ratio_belanger"] = belanger_ratio(v["Fr"]) if math.isfinite(v["Fr"]) else math.nan
     window = (x >= out.values["fit_window_start"]) & (x <= out.values["fit_window_end"])
     flux = f["mass_flux_x"][window]

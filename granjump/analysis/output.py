@@ -65,6 +65,7 @@ SCALARS: dict[str, tuple[str, str]] = {
     "mass_flux_nonuniformity": ("1", "max relative deviation of the mass flux from its mean along the fit window"),
     "station_x": ("m", "position of the upstream station"),
     "station_x_star": ("m", "position of the downstream station"),
+    "dead_zone_start": ("m", "upstream edge of the static heap against the gate (NaN if none)"),
     "fit_window_start": ("m", "upstream end of the surface fit's window"),
     "fit_window_end": ("m", "downstream end of the surface fit's window"),
 }

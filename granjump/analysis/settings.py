@@ -26,6 +26,12 @@ class AnalysisSettings:
     gate_clearance_m: float = 0.7
     #: the window's end is moved by ± this much; the spread of the results is an uncertainty
     gate_clearance_sensitivity_m: float = 0.2
+    #: grains slower than this times √(g d) next to the bed are static (the dead zone)
+    static_speed_over_sqrt_gd: float = 0.02
+    #: "next to the bed": within this height of it
+    static_layer_over_d: float = 1.5
+    #: the fit window ends at least this far upstream of the dead zone's edge
+    dead_zone_margin_over_d: float = 5.0
     #: fewest surface cells in each of the flat and outgoing segments
     min_segment_cells: int = 3
     #: fewest snapshots in which a surface cell must be occupied to enter the average (fraction)

@@ -2,7 +2,7 @@ r"""Synthetic sim.nc files with known answers, following docs/file-contracts.md.
 
 A column model of a standing jump in the incline's frame: the surface h(x) is flat (h_in)
 up to x_s, linear to h_out at x_e, then rises with a constant slope, plus a heap against the
-gate (the dead zone). Each column has a uniform area fraction φ(x) (φ_in upstream, φ_out
+gate (the dead zone, whose grains below z₀ + the heap's rise stand still). Each column has a uniform area fraction φ(x) (φ_in upstream, φ_out
 downstream, and across the ramp the value that keeps φh linear in x, so that the trapezoid
 rule gives the jump's mass exactly), and the paper's Eq. 3 velocity profile above
 z₀ = 1.5 d with u = u_b below it; the shear gain Δ = u(h) − u_b goes linearly from its
@@ -239,7 +239,10 @@ def build_sim(spec: SyntheticJump = SyntheticJump()) -> xr.Dataset:
         planted = ((x[None, :] >= x_lo) & (x[None, :] <= x_hi) & (z[:, None] >= z_lo) & (z[:, None] <= z_hi)
                    & (f["mass_density"] > 0))
         f["velocity_x"] = np.where(planted, -speed, f["velocity_x"])
-    sub = (np.arange(spec.subcolumns) + 0.5) / spec.subcolumns
+    heap_start = spec.gate_x - spec.dead_zone_length
+    static_top = np.where(x >= heap_start, spec.z0 + spec.dead_zone_rise * np.clip(
+        (x - heap_start) / spec.dead_zone_length, 0.0, 1.0), -np.inf)
+    f["velocity_x"] = np.where(z[:, None] < static_top[None, :], 0.0, f["velocity_x"])
     mass_per_length = f["column_mass"]
     normal = gc * mass_per_length
     if spec.balanced_bed:
@@ -248,7 +251,6 @@ def build_sim(spec: SyntheticJump = SyntheticJump()) -> xr.Dataset:
         shear = math.tan(spec.zeta) * normal
     zeros = np.zeros((nz, nx))
     flux_x = np.nansum(f["mass_density"] * np.nan_to_num(f["velocity_x"]), axis=0) * spec.field_dz
-    del sub
     if not spec.measuring:
         nan = np.full((nz, nx), np.nan)
         f = {k: (nan if np.ndim(v) == 2 else np.full(nx, np.nan)) for k, v in f.items()}

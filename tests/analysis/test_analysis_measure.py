@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from synthetic_sim import SyntheticJump, build_sim, truth
 
-from granjump.analysis.measure import measure_jump
-from granjump.theory import savage_hutter_k
+from granjump.analysis.measure import measure_jump, relation_uncertainty
+from granjump.theory import general_jump_ratio, savage_hutter_k
 
 SURFACE_CELL = 0.04
 
@@ -30,9 +30,25 @@ def test_depths_slope_and_steepness(default_spec, default_measurement):
     assert v["h_mass"] == pytest.approx(default_spec.h_in, rel=1e-9)
 
 
-def test_the_dead_zone_bends_the_outgoing_slope_when_the_window_reaches_the_gate(default_spec, quick_settings):
-    reaching = measure_jump(build_sim(default_spec), quick_settings.replace(gate_clearance_m=0.0))
+def test_the_dead_zone_bends_the_outgoing_slope_unless_the_window_stops_short_of_it(default_spec, quick_settings):
+    # no clearance and no grain counted static: the window runs into the heap
+    blind = quick_settings.replace(gate_clearance_m=0.0, static_speed_over_sqrt_gd=0.0)
+    reaching = measure_jump(build_sim(default_spec), blind)
+    assert math.isnan(reaching.values["dead_zone_start"])
     assert reaching.values["surface_slope_out"] > 2 * default_spec.slope_out
+    guarded = measure_jump(build_sim(default_spec), quick_settings.replace(gate_clearance_m=0.0))
+    assert guarded.values["surface_slope_out"] == pytest.approx(default_spec.slope_out, abs=0.005)
+
+
+def test_a_long_dead_zone_is_found_and_kept_out_of_the_fit(quick_settings):
+    # a heap reaching 1.1 m upstream of the gate, as at 30°: the fixed 0.7 m clearance is not enough
+    spec = SyntheticJump(dead_zone_length=1.1, dead_zone_rise=0.4)
+    measured = measure_jump(build_sim(spec), quick_settings)
+    heap_start = spec.gate_x - spec.dead_zone_length
+    assert abs(measured.values["dead_zone_start"] - heap_start) <= spec.field_dx
+    assert measured.values["fit_window_end"] < heap_start
+    assert measured.values["surface_slope_out"] == pytest.approx(spec.slope_out, abs=0.005)
+    assert any("dead zone" in warning for warning in measured.warnings)
 
 
 def test_depth_averages_froude_and_fluxes(default_spec, default_measurement):
@@ -127,3 +143,12 @@ def test_measuring_phase_without_snapshots_measures_nothing(default_spec, quick_
     sim = build_sim(default_spec).isel(snapshot=slice(0, 0))  # what the writer leaves with no snapshot
     measured = measure_jump(sim, quick_settings)
     assert measured.status == "failed" and "free-surface snapshot" in measured.reasons[0]
+
+
+def test_relation_uncertainty_is_zero_without_errors_and_follows_the_length():
+    inputs = dict(froude=3.0, length_ratio=5.0, density_ratio=1.2, slope_minus_friction=-0.05,
+                  beta=1.0, beta_star=1.1, k=0.8, k_star=1.5)
+    assert relation_uncertainty(inputs, 0.1, 0.0, 0.5, 0.0, 0.0) == 0.0
+    moved = general_jump_ratio(**dict(inputs, length_ratio=5.5))
+    expected = abs(moved - general_jump_ratio(**inputs))
+    assert relation_uncertainty(inputs, 0.1, 0.0, 0.5, 0.05, 0.0) == pytest.approx(expected, rel=1e-12)
