@@ -24,23 +24,21 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.abspath(".numba_cache"))
 
 configfile: "config/config.yaml"
 
+# A bad value (in the design or the scene) stops here, before any job, with one line naming it.
 try:
-    validate_config(config)  # one clear line naming the bad key, before any job
+    validate_config(config)
+    validate(config, schema="workflow/schemas/config.schema.yaml")  # fills the schema's defaults
     RUNS = {run["run_id"]: run for run in expand_design(config)}
+    SCENE = scene_overrides(config)
+    COSTS = {run_id: estimate_run_cost(run, SCENE) for run_id, run in RUNS.items()}
 except InputError as err:
     raise WorkflowError(str(err)) from None
-validate(config, schema="workflow/schemas/config.schema.yaml")  # fills the schema's defaults
 
-CONFIG_FILE = workflow.configfiles[-1]
+CONFIG_FILE = workflow.configfiles[-1]  # `granjump simulate` reads its scene settings from it
 PRESET = config.get("preset")
-SCENE = scene_overrides(config)
-RESOURCES = config.get("resources") or {}
+RESOURCES = config["resources"]
 PYTHON = sys.executable  # the interpreter running Snakemake, even when the venv is not activated
 
-try:
-    COSTS = {run_id: estimate_run_cost(run, SCENE) for run_id, run in RUNS.items()}
-except ImportError:  # TEMPORARY: until granjump.chute.estimate_cost lands
-    COSTS = {run_id: {"n_particles": 0, "steps": 0, "particle_steps": 0} for run_id in RUNS}
 PRIORITY = priorities(COSTS)
 JOB_RESOURCES = {run_id: job_resources(cost, RESOURCES) for run_id, cost in COSTS.items()}
 

@@ -102,3 +102,35 @@ def test_aggregation_rules_and_report_on_synthetic_runs(workdir):
     html = (workdir / "results" / "report.html").read_text()
     assert "fig6_phase_diagram.png" in html and "summary.csv" in html
     assert "which holds" in html and "0 point(s)" in html  # the lab caption counts the shipped (empty) file
+
+
+SMOKE_PRESET = """
+  smoke:
+    description: one coarse, short run to exercise every rule (not a physical result)
+    defaults: {d_m: 0.06}
+    sweeps: {}
+    scene: {max_time_s: 6.0, fill_max_s: 3.0}
+"""
+
+
+def test_a_tiny_real_run_goes_through_every_stage(workdir):
+    """simulate -> analyse -> summary -> figures -> report for real, on one coarse run too short to settle.
+
+    The run's status is whatever the scene reports (most likely not steady in 6 s); the point is
+    that the real commands chain: files exist, the summary lists the run with a status and a reason.
+    """
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text().replace("presets:\n", "presets:" + SMOKE_PRESET, 1))
+    result = snakemake(workdir, "--config", "preset=smoke")
+    assert result.returncode == 0, result.stderr
+    run = "zeta20_H0.35_d6_mu0.5_e0.5"
+    for name in ("sim.nc", "jump.nc"):
+        assert (workdir / "results" / "runs" / run / name).stat().st_size > 0
+    summary = (workdir / "results" / "summary.csv").read_text().splitlines()
+    assert len(summary) == 2 and summary[1].startswith(f"{run},{run},20,0.35,0.06,")
+    header = summary[0].split(",")
+    status = dict(zip(header, summary[1].split(",")))["status"]
+    assert status in {"steady", "not_steady", "no_jump", "thin_incoming", "flow_stopped", "blow_up"}
+    assert (workdir / "results" / "figures" / "fig5_depth_ratio.pdf").exists()
+    report = snakemake(workdir, "--config", "preset=smoke", "--report", "results/report.html")
+    assert report.returncode == 0, report.stderr
