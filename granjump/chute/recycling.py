@@ -7,12 +7,14 @@ put there at rest overlaps nothing, neither a grain nor a wall nor a grain put i
 
 - Recycling: grains whose centre has passed the recycling line (0.3 m past the gate) are
   moved, at rest and without spin, into free slots above the reservoir's fill level, the
-  lowest first (the shortest fall onto the heap), in random order along a row. The grains
+  lowest first (the shortest fall onto the heap), in random order along a row; when that
+  band is full, into the free slots below it, the highest first. The grains
   and their radii are the same, so the number of grains and the mass are conserved exactly.
   Grains that find no slot wait past the line and are counted (``recycle_waiting``).
 - Filling: while the reservoir holds fewer grains than its target (the fill level's area at
-  ``fill_area_fraction`` packing), new grains are created in free slots anywhere in the
-  reservoir, the lowest first, diameters uniform in d (1 ± polydispersity).
+  ``fill_area_fraction`` packing), new grains are created in free slots below the fill
+  level, the lowest first (so that they hardly fall), diameters uniform in d (1 ± polydispersity).
+  The band above the fill level is kept for recycling.
 """
 
 from __future__ import annotations
@@ -82,19 +84,22 @@ def plan_refill(positions: np.ndarray, geometry: SceneGeometry, settings: SceneS
     staying = np.ones(positions.shape[0], dtype=bool)
     staying[ids] = False
     free = free_slot_mask(slots, positions[staying], geometry.slot_spacing)
-    band = np.flatnonzero(free & (slots[:, 1] >= geometry.fill_height))
-    band = order_slots(slots, band, rng)
-    n_moved = min(ids.size, band.size)
-    moved, used = ids[:n_moved], band[:n_moved]
+    in_band = slots[:, 1] >= geometry.fill_height
+    band = order_slots(slots, np.flatnonzero(free & in_band), rng)
+    below = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[::-1]
+    candidates = np.concatenate([band, below])
+    n_moved = min(ids.size, candidates.size)
+    moved, used = ids[:n_moved], candidates[:n_moved]
     free[used] = False
 
     new_positions = np.zeros((0, 2))
     new_radii = np.zeros(0)
     if create:
-        in_reservoir = int(np.count_nonzero(positions[staying, 0] < 0.0)) + n_moved
+        # grains still waiting past the line belong to the reservoir: creating more would overfill it
+        in_reservoir = int(np.count_nonzero(positions[staying, 0] < 0.0)) + ids.size
         wanted = reservoir_target(geometry, settings) - in_reservoir
         if wanted > 0:
-            chosen = order_slots(slots, np.flatnonzero(free), rng)[:wanted]
+            chosen = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[:wanted]
             new_positions = slots[chosen]
             p = settings.polydispersity
             new_radii = 0.5 * geometry.d * rng.uniform(1.0 - p, 1.0 + p, size=chosen.size)

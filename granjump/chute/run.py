@@ -26,7 +26,7 @@ from granjump.chute.geometry import BED_WALL, GATE_WALL, SceneGeometry, WallSpec
 from granjump.chute.phases import (MEASURE, MEASURED, PHASE_NAMES, Observation, PhaseMachine, PhaseState,
                                    final_status, flux_nonuniformity, steady_figures, failed_criteria)
 from granjump.chute.progress import Progress
-from granjump.chute.recycling import holdup_mass, net_crossing_mass, plan_refill, slot_lattice
+from granjump.chute.recycling import holdup_mass, net_crossing_mass, plan_refill, reservoir_target, slot_lattice
 from granjump.chute.sampling import TimeSeries, snapshot_due
 from granjump.chute.settings import RunParameters, SceneSettings, time_step
 from granjump.chute.toe import ToeTracker
@@ -178,7 +178,9 @@ class JumpRun:
             holdup_mass=holdup, holdup_setpoint=self.gate.state.setpoint if self.gate.state.is_open else math.nan,
             toe_position=reading.position, incoming_depth=reading.incoming_depth,
             kinetic_energy=sim.kinetic_energy(), overlap_max=overlap_max, overlap_p99=sim.overlap_stats()[1],
-            n_contacts=sim.contact_count(), n_particles=sim.n_particles, recycle_waiting=refill.waiting,
+            n_contacts=sim.contact_count(), n_particles=sim.n_particles,
+            n_recycled=refill.recycled_ids.size, n_created=refill.new_radii.size, recycle_waiting=refill.waiting,
+            reservoir_grains=int(np.count_nonzero(self.x_before < 0.0)),
         )
 
     # --- measuring -----------------------------------------------------------------------------
@@ -309,6 +311,7 @@ def input_attributes(run: JumpRun) -> dict:
         "reservoir_height_m": g.reservoir_height, "reservoir_fill_height_m": g.fill_height,
         "gate_x_m": g.x_gate, "gate_height_m": g.gate_height, "recycle_x_m": g.x_recycle,
         "bed_end_x_m": g.x_gate + g.tail_length, "slot_spacing_m": g.slot_spacing,
+        "reservoir_target_grains": reservoir_target(g, s),
         "surface_cell_m": float(run.surface_edges[1] - run.surface_edges[0]),
         "field_dx_m": s.field_dx_over_d * p.d_m, "field_dz_m": s.field_dz_over_d * p.d_m,
         "coarse_graining": COARSE_GRAINING, "toe_target_m": run.gate.x_target,

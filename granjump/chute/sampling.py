@@ -31,7 +31,10 @@ TIME_SERIES = {
     "overlap_p99": ("1", "99th percentile of the overlaps at the period's end divided by the smaller radius", "f8"),
     "n_contacts": ("1", "number of contacts at the period's end", "i8"),
     "n_particles": ("1", "number of grains", "i8"),
+    "n_recycled": ("1", "grains put back into the reservoir at the period's end", "i8"),
+    "n_created": ("1", "grains created in the reservoir at the period's end", "i8"),
     "recycle_waiting": ("1", "grains past the recycling line that found no free slot", "i8"),
+    "reservoir_grains": ("1", "grains in the reservoir (centre upstream of the exit) at the period's end", "i8"),
 }
 
 

@@ -66,7 +66,7 @@ class SceneSettings:
     reservoir_width_over_H: float = 2.0
     reservoir_height_min_m: float = 1.8
     reservoir_height_over_H: float = 3.5
-    reservoir_fill_fraction: float = 0.8
+    reservoir_fill_fraction: float = 0.7
     fill_area_fraction: float = 0.8
     gate_height_min_m: float = 1.5
     gate_height_over_H: float = 3.0

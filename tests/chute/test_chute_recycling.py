@@ -34,22 +34,27 @@ def min_gap(positions, radii):
 
 def test_recycling_moves_every_grain_past_the_line_into_free_top_slots():
     rng = np.random.default_rng(7)
-    positions, radii = grains(rng, 300, 25)
+    positions, radii = grains(rng, 200, 25)
     refill = plan_refill(positions, GEOMETRY, SETTINGS, slot_lattice(GEOMETRY), rng, create=False)
     assert refill.recycled_ids.size == 25 and refill.waiting == 0 and refill.new_radii.size == 0
     after = positions.copy()
     after[refill.recycled_ids] = refill.recycled_positions
     assert np.all(after[:, 0] < 0.0)                                     # all back in the reservoir
-    assert np.all(after[refill.recycled_ids, 1] >= GEOMETRY.fill_height)  # into the top band
+    assert np.all(after[refill.recycled_ids, 1] >= GEOMETRY.fill_height)  # into the top band (free here)
     assert min_gap(after, radii) > 0.0
 
 
-def test_recycled_grains_wait_when_no_slot_is_free():
+def test_a_full_band_sends_grains_below_it_and_a_full_reservoir_makes_them_wait():
     rng = np.random.default_rng(1)
     slots = slot_lattice(GEOMETRY)
-    band = slots[slots[:, 1] >= GEOMETRY.fill_height]
+    in_band = slots[:, 1] >= GEOMETRY.fill_height
     past = np.column_stack([GEOMETRY.x_recycle + 0.1 * np.arange(1, 6), np.full(5, 0.03)])
-    positions = np.vstack([band, past])              # every band slot taken
+    positions = np.vstack([slots[in_band], past])    # every band slot taken
+    refill = plan_refill(positions, GEOMETRY, SETTINGS, slots, rng, create=False)
+    assert refill.recycled_ids.size == 5 and refill.waiting == 0
+    highest_below = slots[~in_band, 1].max()
+    assert np.all(refill.recycled_positions[:, 1] == highest_below)
+    positions = np.vstack([slots, past])             # every slot taken
     refill = plan_refill(positions, GEOMETRY, SETTINGS, slots, rng, create=False)
     assert refill.recycled_ids.size == 0 and refill.waiting == 5
 
@@ -59,7 +64,9 @@ def test_filling_stops_at_the_reservoir_target():
     slots = slot_lattice(GEOMETRY)
     target = reservoir_target(GEOMETRY, SETTINGS)
     first = plan_refill(np.zeros((0, 2)), GEOMETRY, SETTINGS, slots, rng, create=True)
-    assert first.new_radii.size == min(target, slots.shape[0])
+    below_fill = slots[:, 1] < GEOMETRY.fill_height
+    assert first.new_radii.size == min(target, np.count_nonzero(below_fill))
+    assert np.all(first.new_positions[:, 1] < GEOMETRY.fill_height)
     assert np.all((first.new_radii >= 0.85 * 0.02) & (first.new_radii <= 1.15 * 0.02))
     assert min_gap(first.new_positions, first.new_radii) > 0.0
     full = slots[:target]

@@ -1,0 +1,133 @@
+"""The scene on the engine, small and short: servo, conservation, sim.nc contract, kill and resume, show."""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granjump.chute.checkpoint import checkpoint_path
+from granjump.chute.run import JumpRun, simulate
+from granjump.chute.settings import RunParameters, scene_settings
+
+#: A scene a few seconds long: a 2 m incline fed through a 0.2 m exit from a small reservoir.
+SMALL = {
+    "incline_length_m": 2.0, "reservoir_width_min_m": 0.4, "reservoir_height_min_m": 0.8,
+    "gate_height_min_m": 0.6, "max_time_s": 20.0, "fill_max_s": 8.0, "toe_target_fraction": 0.65,
+    "open_flow_throughs": 0.3, "steady_window_flow_throughs": 0.5, "measure_flow_throughs": 0.5,
+}
+PARAMS = RunParameters(zeta_deg=20.0, H_m=0.2, d_m=0.04, mu=0.5, e=0.5, seed=5, run_id="small")
+SET_ARGS = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
+COMMAND = [sys.executable, "-m", "granjump", "simulate", "--H", "0.2", "--seed", "5", *SET_ARGS]
+
+#: sim.nc's names from docs/file-contracts.md
+CONTRACT_VARIABLES = (
+    "time phase gate_opening inflow inflow_raw outflow outflow_raw holdup_mass holdup_setpoint toe_position "
+    "kinetic_energy overlap_max overlap_p99 n_contacts x_surface snapshot_time free_surface x z area_fraction "
+    "mass_density velocity_x velocity_z velocity_xx velocity_zz velocity_xz granular_temperature "
+    "stress_kinetic_xx stress_kinetic_zz stress_kinetic_xz stress_contact_xx stress_contact_zz stress_contact_xz "
+    "stress_xx stress_zz stress_xz mass_flux_x basal_normal_stress basal_shear_stress particle_x particle_z "
+    "particle_vx particle_vz particle_spin particle_radius wall_x wall_z wall_name").split()
+CONTRACT_ATTRIBUTES = (
+    "run_id zeta_deg zeta_rad H_m d_m mu e mu_b E_Pa nu rho_p_kg_m3 polydispersity seed g_m_s2 incline_length_m "
+    "reservoir_width_m reservoir_height_m gate_x_m gate_height_m opt_radius_stiffness opt_yade_wall_mass "
+    "opt_cundall_damping cundall_damping opt_min_friction k_n_N_m k_s_N_m c_n_N_s_m dt_s t_c_s t_c_over_dt "
+    "n_particles steps_total control_period_steps status status_reason steady_flux_mismatch steady_holdup_drift "
+    "steady_toe_travel_m steady_flux_nonuniformity measure_start_s measure_end_s flow_through_time_s wall_time_s "
+    "particle_steps_per_s contact_steps_per_s field_dx_m field_dz_m field_samples coarse_graining surface_cell_m "
+    "Conventions git_revision").split()
+#: attributes that differ between two runs of the same command (wall-clock costs, the source tree)
+WALL_CLOCK = {"wall_time_s", "particle_steps_per_s", "contact_steps_per_s", "git_revision", "checkpoint_every_s"}
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("small") / "sim.nc"
+    simulate(PARAMS, scene_settings(SMALL), out, terminal=False)
+    return out
+
+
+def test_sim_nc_follows_the_contract(small_run):
+    with xr.open_dataset(small_run) as ds:
+        missing = [v for v in CONTRACT_VARIABLES if v not in ds.variables]
+        assert not missing
+        assert not [a for a in CONTRACT_ATTRIBUTES if a not in ds.attrs]
+        for name, var in ds.variables.items():
+            if name != "wall_name":
+                assert "units" in var.attrs and "long_name" in var.attrs, name
+        assert ds.attrs["status"] in {"steady", "not_steady", "no_jump", "thin_incoming", "flow_stopped", "blow_up"}
+        assert ds.sizes["snapshot"] == 100
+        assert ds.attrs["control_period_steps"] == 150
+        assert list(ds["wall_name"].values) == ["bed", "reservoir_back", "reservoir_front", "gate"]
+        assert ds.sizes["particle"] == ds.attrs["n_particles"]
+        assert set(np.unique(ds["phase"].values)) == {0, 1, 2, 3}
+
+
+def test_servo_drives_the_small_scene_to_matching_inflow_and_outflow(small_run):
+    with xr.open_dataset(small_run) as ds:
+        measuring = ds["phase"].values == 3
+        q_in = ds["inflow_raw"].values[measuring].mean()
+        q_out = ds["outflow_raw"].values[measuring].mean()
+        assert q_in > 0 and abs(q_out - q_in) / q_in < 0.1
+        assert ds.attrs["steady_flux_mismatch"] == pytest.approx(abs(q_out - q_in) / q_in)
+        gate = ds["gate_opening"].values
+        assert gate[0] == 0.0 and np.ptp(gate[measuring]) > 0.0          # closed at first, servoed later
+        # recycling keeps up: grains wait only while the reservoir is full (N is conserved, so a
+        # hold-up that shrinks sends its grains back there)
+        waiting = ds["recycle_waiting"].values > 0
+        assert np.all(ds["reservoir_grains"].values[waiting] >= ds.attrs["reservoir_target_grains"])
+
+
+def test_recycling_conserves_grains_and_mass_exactly():
+    run = JumpRun(PARAMS, scene_settings(SMALL))
+    recycled = 0
+    for _ in range(120):
+        before_masses = None if run.sim is None else run.sim.masses
+        run.period()
+        row = run.series.row(-1)
+        masses = run.sim.masses
+        if before_masses is not None:
+            assert np.array_equal(masses[:before_masses.size], before_masses)   # nobody's mass changed
+            assert masses.size == before_masses.size + row["n_created"]         # only creation adds grains
+            if row["n_created"] == 0:
+                assert math.fsum(masses) == math.fsum(before_masses)
+        recycled += row["n_recycled"]
+    assert recycled > 20
+
+
+def test_killed_run_resumes_and_ends_bit_identical(small_run, tmp_path):
+    out = tmp_path / "sim.nc"
+    env = dict(os.environ)
+    command = [*COMMAND, "--set", "checkpoint_every_s=0.2", "-o", str(out)]
+    proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=env)
+    for line in proc.stderr:
+        if "phase settle" in line and checkpoint_path(out).exists():
+            proc.send_signal(signal.SIGKILL)
+            break
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed"
+    assert checkpoint_path(out).exists() and not out.exists()
+    finished = subprocess.run(command, capture_output=True, text=True, env=env)
+    assert finished.returncode == 0, finished.stderr
+    assert "resumed from" in finished.stderr
+    assert not checkpoint_path(out).exists()
+    with xr.open_dataset(out) as resumed, xr.open_dataset(small_run) as whole:
+        for name in whole.variables:
+            assert np.array_equal(resumed[name].values, whole[name].values, equal_nan=name != "wall_name"), name
+        for key, value in whole.attrs.items():
+            if key not in WALL_CLOCK and key != "run_id":
+                same = (value == resumed.attrs[key]) or (np.all(np.isnan(value)) and np.all(np.isnan(resumed.attrs[key])))
+                assert np.all(same), key
+
+
+def test_show_draws_the_jump(small_run, tmp_path):
+    from granjump.chute.show import main
+
+    png = tmp_path / "jump.png"
+    assert main([str(small_run), "-o", str(png)]) == 0
+    assert png.stat().st_size > 10_000
