@@ -24,6 +24,14 @@ from numba import njit
 
 
 @njit(cache=True, inline="always")
+def relative_velocity(dvx, dvz, nx, nz, la, wa, lb, wb):
+    """(v_n, v_t) of b relative to a at the contact point; dv = v_b − v_a, arms l_a, l_b."""
+    vn = dvx * nx + dvz * nz
+    vt = -dvx * nz + dvz * nx + la * wa + lb * wb
+    return vn, vt
+
+
+@njit(cache=True, inline="always")
 def normal_and_tangential(delta, vn, vt, ft_old, kn, cn, ks, mu, dt):
     """(F_n, F_t) of one contact from overlap δ, relative velocities and the stored F_t."""
     fn = kn * delta - cn * vn

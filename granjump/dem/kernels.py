@@ -29,6 +29,7 @@ from granjump.dem.contact_law import (
     dashpot,
     normal_and_tangential,
     pair_stiffness,
+    relative_velocity,
     wall_geometry,
     wall_stiffness,
 )
@@ -345,10 +346,7 @@ def advance(pf, pid, n, walls, par, meta, skey, sft, sfn, sstamp, scount, pi, pj
             tz = nx
             la = r[a] - 0.5 * delta
             lb = r[b] - 0.5 * delta
-            dvx = vx[b] - vx[a]
-            dvz = vz[b] - vz[a]
-            vn = dvx * nx + dvz * nz
-            vt = dvx * tx + dvz * tz + la * w[a] + lb * w[b]
+            vn, vt = relative_velocity(vx[b] - vx[a], vz[b] - vz[a], nx, nz, la, w[a], lb, w[b])
             kn = pair_stiffness(kn_nom, young, r[a], r[b], radius_stiff)
             cn = dashpot(zeta, m[a] * m[b] / (m[a] + m[b]), kn)
             s = _slot(skey, sft, scount, a, pid[b])
@@ -382,8 +380,7 @@ def advance(pf, pid, n, walls, par, meta, skey, sft, sfn, sstamp, scount, pi, pj
                 tx = -nz
                 tz = nx
                 la = r[p] - 0.5 * delta
-                vn = -(vx[p] * nx + vz[p] * nz)
-                vt = -(vx[p] * tx + vz[p] * tz) + la * w[p]
+                vn, vt = relative_velocity(-vx[p], -vz[p], nx, nz, la, w[p], 0.0, 0.0)
                 kn = wall_stiffness(kn_nom, young, r[p], radius_stiff)
                 meff = 0.5 * m[p] if wall_half_mass else m[p]
                 cn = dashpot(zeta, meff, kn)

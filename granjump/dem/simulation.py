@@ -220,14 +220,17 @@ class Simulation:
         return out
 
     def _set_velocities(self, rows, vel, spin):
-        """Store v_{-1/2} = v − a dt/2 for rows whose contact force is zero (a = free · g)."""
+        """Store v_{-1/2} = v − a dt/2 for rows whose contact force is zero (a = free · g, damped)."""
         pf = self._pf
         pf[L.FX, rows] = 0.0
         pf[L.FZ, rows] = 0.0
         pf[L.TQ, rows] = 0.0
         half = 0.5 * self.dt
-        pf[L.VX, rows] = vel[:, 0] - half * pf[L.FREEX, rows] * self.gravity[0]
-        pf[L.VZ, rows] = vel[:, 1] - half * pf[L.FREEZ, rows] * self.gravity[1]
+        lam = self._par[L.P_CUNDALL]
+        for row, free, g, v in ((L.VX, L.FREEX, self.gravity[0], vel[:, 0]), (L.VZ, L.FREEZ, self.gravity[1], vel[:, 1])):
+            a = pf[free, rows] * g
+            a = a * (1.0 - lam * np.sign(a * v))  # Cundall's factor with v_n = v
+            pf[row, rows] = v - half * a
         pf[L.W, rows] = spin
 
     def _rows(self) -> np.ndarray:
