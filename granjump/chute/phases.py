@@ -87,7 +87,10 @@ def running_mean(values: np.ndarray, window: int) -> np.ndarray:
 def steady_figures(time: np.ndarray, inflow_raw: np.ndarray, outflow_raw: np.ndarray, holdup: np.ndarray,
                    toe: np.ndarray, incoming_depth: np.ndarray, period_s: float,
                    settings: SceneSettings) -> dict[str, float]:
-    """The steady-state figures over one window of control periods (arrays of equal length)."""
+    """The steady-state figures over one window of control periods (arrays of equal length; NaN if empty)."""
+    if time.size == 0:
+        return dict.fromkeys(("inflow_mean", "outflow_mean", "flux_mismatch", "holdup_drift", "toe_travel_m",
+                              "incoming_depth_m", "toe_mean_m"), math.nan) | {"toe_detected_fraction": 0.0}
     q_in, q_out = float(np.mean(inflow_raw)), float(np.mean(outflow_raw))
     mismatch = abs(q_out - q_in) / q_in if q_in > 0 else math.inf
     mean_holdup = float(np.mean(holdup))

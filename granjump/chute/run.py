@@ -1,8 +1,8 @@
 """One standing-jump run: the scene built on the engine, stepped period by period.
 
-A control period is ``control_period_steps`` = 150 engine steps, run as chunks of
-``field_sample_steps`` = 50 (one Numba call each) so that the gate moves in equal parts
-between chunks and the fields can be sampled after each while measuring. After each period
+A control period is ``control_period_steps`` = 150 engine steps in one Numba call, or, while
+measuring, in calls of ``field_sample_steps`` = 50 with the fields sampled after each; the
+gate moves to its new opening at the period's start (by at most 0.1 d). After each period
 the runner measures the fluxes, hold-up and toe, lets the phase machine and the controller
 decide, records the period, recycles and creates grains, and, every ``checkpoint_every_s`` of
 wall time, writes a checkpoint. :class:`JumpRun` holds the whole state; :func:`simulate`
@@ -98,7 +98,6 @@ class JumpRun:
         self.measure_samples = 0
         self.planned_samples = 0
         self.contact_steps = 0.0
-        self.blow_up = ""
 
     # --- construction of the engine ---------------------------------------------------------
 
@@ -114,29 +113,29 @@ class JumpRun:
 
     # --- one control period -------------------------------------------------------------------
 
-    @property
-    def chunks_per_period(self) -> int:
-        """Engine calls per control period."""
-        return self.settings.control_period_steps // self.settings.field_sample_steps
+    def chunks(self, measuring: bool) -> list[int]:
+        """Steps of each engine call in one period: one call, or one per field sample while measuring."""
+        s = self.settings
+        if measuring:
+            return [s.field_sample_steps] * (s.control_period_steps // s.field_sample_steps)
+        return [s.control_period_steps]
 
     def period(self) -> None:
-        """Advance one control period and record it (sets ``blow_up`` and finishes on a blow-up)."""
+        """Advance one control period and record it; a blow-up finishes the run with its outcome."""
         if self.sim is None:
             self._first_grains()
         s, g, sim = self.settings, self.geometry, self.sim
-        start_opening, target_opening = self.gate.state.opening, self.gate.state.target
+        target_opening = self.gate.state.target
         overlap_max = 0.0
         measuring = self.phases.phase == MEASURE
+        sim.set_wall(GATE_WALL, point=(g.x_gate, target_opening))
         try:
-            for chunk in range(1, self.chunks_per_period + 1):
-                opening = start_opening + (target_opening - start_opening) * chunk / self.chunks_per_period
-                sim.set_wall(GATE_WALL, point=(g.x_gate, opening))
-                sim.run(s.field_sample_steps)
+            for steps in self.chunks(measuring):
+                sim.run(steps)
                 overlap_max = max(overlap_max, sim.overlap_stats()[0])
                 if measuring:
                     self._sample_fields()
         except SimulationError as err:
-            self.blow_up = str(err)
             self.phases.finish("blow_up", f"the engine stopped at t = {sim.time:.3f} s: {err}")
             return
         self.gate.state.opening = target_opening
@@ -188,7 +187,7 @@ class JumpRun:
     def _start_measuring(self) -> None:
         self.fields = FieldAccumulator(self._field_grid(), bed_wall=BED_WALL)
         periods = math.ceil((self.phases.state.phase_end - self.sim.time) / self.period_s)
-        self.planned_samples = periods * self.chunks_per_period
+        self.planned_samples = periods * len(self.chunks(measuring=True))
 
     def _field_grid(self) -> FieldGrid:
         """The (x, z) grid of the fields: the incline, up to the gate's top edge."""
@@ -231,7 +230,7 @@ class JumpRun:
             window = self._window(-math.inf, MEASURE)
         else:  # judged over the last settle window, or the whole run if none was defined
             span = self.phases.settle_window() if math.isfinite(st.flow_through_time) else math.inf
-            window = self._window(self.series.array("time")[-1] - span)
+            window = self._window(self.sim.time - span)
         figures = self._figures(window)
         if self.fields is None:
             self.fields = FieldAccumulator(self._field_grid(), bed_wall=BED_WALL)

@@ -131,3 +131,15 @@ def test_show_draws_the_jump(small_run, tmp_path):
     png = tmp_path / "jump.png"
     assert main([str(small_run), "-o", str(png)]) == 0
     assert png.stat().st_size > 10_000
+
+
+def test_a_blow_up_is_recorded_and_exits_zero(tmp_path):
+    out = tmp_path / "sim.nc"
+    from granjump import cli
+
+    # a guard at 1 % of a radius trips as soon as the first grains land on the bed
+    assert cli.main(["simulate", "--H", "0.2", *SET_ARGS, "--set", "blowup_overlap=0.01", "-o", str(out)]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["status"] == "blow_up"
+        assert "overlaps" in ds.attrs["status_reason"]
+        assert ds.sizes["particle"] == ds.attrs["n_particles"] > 0
