@@ -120,8 +120,8 @@ def measure_geometry(sim: xr.Dataset, run: simfile.RunConstants, settings: Analy
     rise = fit.h_end - fit.h_in
     needed = max(settings.jump_rise_over_d * run.diameter, settings.jump_rise_fraction * fit.h_in)
     if not rise >= needed:
-        out.reasons.append(f"no jump in the domain: the averaged surface rises by {rise:.3g} m across the fit, "
-                           f"less than the {needed:.3g} m a jump needs")
+        out.reasons.append(f"no jump in the domain: the averaged surface rises by {rise:.3g} m across the fit "
+                           f"window [{x[0]:.2f}, {x[-1]:.2f}] m, less than the {needed:.3g} m a jump needs")
         return None
     out.geometry_measured = True
     out.surface_h_fit = np.where((x_surface >= x[0]) & (x_surface <= x[-1]), fit.height(x_surface), np.nan)

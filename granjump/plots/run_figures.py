@@ -92,7 +92,7 @@ def jump_figure(sim: xr.Dataset, jump: xr.Dataset, path: str | os.PathLike) -> N
     ax.set_ylim(0.0, (1.0 + JUMP_VIEW_HEADROOM) * (top if top > 0 else float(z[-1])))
     ax.set_xlabel("x along the bed from the reservoir exit (m)")
     ax.set_ylabel("z normal to the bed (m)")
-    run = jump.attrs.get("run_id", sim.attrs.get("run_id", "run"))
+    run = jump.attrs.get("run_id") or sim.attrs.get("run_id") or "run without an id"
     if math.isfinite(h):
         ax.set_title(f"{run}: Fr = {_scalar(jump, 'Fr'):.2f}, h*/h = {_scalar(jump, 'h_ratio'):.2f}, "
                      f"L = {_scalar(jump, 'L'):.2f} m, recirculation = {int(_scalar(jump, 'recirculation') or 0)}",
@@ -119,7 +119,11 @@ def profiles_figure(jump: xr.Dataset, path: str | os.PathLike) -> None:
             continue
         z = jump["profile_z"].values
         u, fit = jump[f"profile_u_{side}"].values, jump[f"profile_u_fit_{side}"].values
-        ax.plot(u, z, "D", color="tab:blue", markersize=4, label="DEM, cell averages")
+        dense = np.nan_to_num(jump[f"profile_phi_{side}"].values) >= MIN_AREA_FRACTION
+        ax.plot(u[dense], z[dense], "D", color="tab:blue", markersize=4, label="DEM, cell averages")
+        if (~dense & np.isfinite(u)).any():
+            ax.plot(u[~dense], z[~dense], "D", mfc="none", color="tab:blue", markersize=4,
+                    label=f"cells with φ < {MIN_AREA_FRACTION:g} (saltating grains)")
         ax.plot(fit, z, "-", color="tab:green", label="Eq. 3 fit")
         depth_name = "h" if side == "before" else "h_star"
         ax.axhline(_scalar(jump, depth_name), color="grey", linestyle=":", linewidth=0.8,
@@ -137,5 +141,5 @@ def profiles_figure(jump: xr.Dataset, path: str | os.PathLike) -> None:
             ax.set_ylim(0.0, 1.15 * float(z[filled].max()))
         ax.set_title(title, fontsize=10)
         ax.legend(loc="lower right", fontsize=8)
-    fig.suptitle(f"{jump.attrs.get('run_id', 'run')}: velocity profiles", fontsize=10)
+    fig.suptitle(f"{jump.attrs.get('run_id') or 'run without an id'}: velocity profiles", fontsize=10)
     _save(fig, path)
