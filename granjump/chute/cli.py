@@ -5,8 +5,9 @@
     granjump simulate --run-id zeta20_H0.35_d4_mu0.5_e0.5 --config config/config.yaml \\
         [--preset quick] [--seed N] -o results/runs/<id>/sim.nc
 
-Parameters come from the run id, then the configuration's ``defaults`` (with ``--preset``,
-the preset's), then the explicit options (``--zeta --H --d --mu --e``), later ones winning.
+Parameters come from the run id, or else from the explicit options (``--zeta --H --d --mu
+--e``) over the configuration's ``defaults`` (with ``--preset``, the preset's) over Table 1's
+defaults; an option that contradicts a run id is an error.
 Scene settings come from the configuration's ``scene:``, the preset's ``scene:`` and
 ``--set name=value``, in that order. Bad input exits with status 2 and one line before
 anything is written; any outcome of the run itself (steady or not) is recorded in sim.nc
@@ -28,6 +29,8 @@ from granjump.errors import InputError
 
 #: The paper's Table 1 default design point, used when neither a run id nor a configuration gives one.
 TABLE1_DEFAULTS = {"zeta_deg": 20.0, "H_m": 0.35, "d_m": 0.04, "mu": 0.5, "e": 0.5}
+#: The option naming each parameter on the command line.
+_OPTION = {"zeta_deg": "zeta", "H_m": "H", "d_m": "d", "mu": "mu", "e": "e"}
 #: The seed of a run that names none.
 DEFAULT_SEED = 1
 
@@ -82,8 +85,13 @@ def resolve(argv: list[str]) -> tuple[RunParameters, dict, str]:
         values.update({k: named[k] for k in TABLE1_DEFAULTS})
         seed = named["seed"] if named["seed"] is not None else seed
     for name in TABLE1_DEFAULTS:
-        if getattr(args, name) is not None:
-            values[name] = getattr(args, name)
+        given = getattr(args, name)
+        if given is None:
+            continue
+        if args.run_id and given != values[name]:
+            raise InputError(f"--{_OPTION[name]} {given:g} contradicts the run id {args.run_id} "
+                             f"({name} = {values[name]:g}); drop the option or change the id")
+        values[name] = given
     if args.seed is not None:
         seed = args.seed
     overrides.update(_parse_set(args.set))

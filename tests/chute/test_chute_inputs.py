@@ -51,3 +51,25 @@ def test_cost_estimate_grows_with_the_scene():
     assert short["steps"] == base["steps"] // 2
     with pytest.raises(InputError, match="H/d"):
         estimate_cost({"zeta_deg": 20.0, "H_m": 0.1, "d_m": 0.04, "mu": 0.5, "e": 0.5}, {})
+
+
+def test_parameters_and_scene_from_run_id_config_preset_and_options(tmp_path):
+    from granjump.chute.cli import resolve
+
+    config = tmp_path / "config.yaml"
+    config.write_text(
+        "defaults: {zeta_deg: 20.0, H_m: 0.35, d_m: 0.04, mu: 0.5, e: 0.5}\n"
+        "seeds: {base: 3, count: 1}\n"
+        "scene: {max_time_s: 90.0, gain_flux: 0.4}\n"
+        "presets:\n  quick:\n    scene: {measure_flow_throughs: 0.5}\n")
+    params, overrides, out = resolve(["--run-id", "zeta30_H0.5_d2_mu0.3_e0.7", "--config", str(config),
+                                      "--preset", "quick", "--mu", "0.3", "--set", "gain_flux=0.6", "-o", "x.nc"])
+    assert (params.zeta_deg, params.H_m, params.d_m, params.mu, params.e, params.seed) == (30.0, 0.5, 0.02, 0.3, 0.7, 3)
+    assert params.run_id == "zeta30_H0.5_d2_mu0.3_e0.7"
+    assert overrides == {"max_time_s": 90.0, "gain_flux": 0.6, "measure_flow_throughs": 0.5}
+    assert resolve(["--run-id", "zeta30_H0.5_d2_mu0.3_e0.7_s9", "-o", "x.nc"])[0].seed == 9
+    with pytest.raises(InputError, match="--mu 0.4 contradicts the run id"):
+        resolve(["--run-id", "zeta30_H0.5_d2_mu0.3_e0.7", "--mu", "0.4", "-o", "x.nc"])
+    assert resolve(["--config", str(config), "--zeta", "25", "-o", "x.nc"])[0].zeta_deg == 25.0
+    with pytest.raises(InputError, match="--preset 'slow' is not in"):
+        resolve(["--config", str(config), "--preset", "slow", "-o", "x.nc"])
