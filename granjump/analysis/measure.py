@@ -37,9 +37,6 @@ from granjump.analysis import budget, deadzone, profiles, recirculation, simfile
 from granjump.analysis.settings import AnalysisSettings
 from granjump.theory import belanger_ratio, bagnold_velocity, general_jump_ratio, savage_hutter_k
 
-GEOMETRY = ("x_start", "x_end", "L", "h", "h_star", "S", "zeta0", "surface_slope_out", "h_ratio")
-
-
 @dataclass
 class JumpMeasurement:
     """What the analysis found: scalars (NaN where unmeasured), uncertainties, curves, status."""
@@ -242,7 +239,7 @@ def measure_flow(sim: xr.Dataset, run: simfile.RunConstants, fit: surface.Surfac
         v[f"k_sh{suffix}_passive"] = float(passive) if math.isfinite(gradient[k]) else math.nan
         v[f"k_sh{suffix}"] = savage_hutter_k(run.mu, run.mu_b, passive) if math.isfinite(gradient[k]) else math.nan
         v[f"station_x{suffix}"] = column[k].x
-        if b.n_points < 3:
+        if b.n_points < profiles.MIN_FIT_POINTS:
             out.reasons.append(f"too few cells ({b.n_points}) above z0 at the {k} station for a Bagnold fit")
     v["h_ratio_mass"] = v["h_star_mass"] / v["h_mass"]
     v["compressibility"] = v["phi_star"] / v["phi"]
@@ -251,9 +248,9 @@ def measure_flow(sim: xr.Dataset, run: simfile.RunConstants, fit: surface.Surfac
     shifts = {end: max(out.errors[end], 0.5 * dx) for end in ("x_start", "x_end")}
     out.errors["mu_e"] = max(
         abs(budget.effective_basal_friction(x, dx, f["basal_shear_stress"], f["basal_normal_stress"],
-                                            fit.x_start + a * shifts["x_start"], fit.x_end + b * shifts["x_end"])
-            - v["mu_e"])
-        for a in (-1, 1) for b in (-1, 1))
+                                            fit.x_start + start_sign * shifts["x_start"],
+                                            fit.x_end + end_sign * shifts["x_end"]) - v["mu_e"])
+        for start_sign in (-1, 1) for end_sign in (-1, 1))
     mom = budget.momentum_budget(avg["in"], avg["out"], column["in"].x, column["out"].x, x, dx, dz,
                                  f["mass_density"], f["basal_shear_stress"], g, zeta)
     v["momentum_residual"] = mom.residual_fraction

@@ -22,6 +22,9 @@ import numpy as np
 
 from granjump.theory import bagnold_velocity
 
+#: fewest cells a two-parameter Eq. 3 fit takes (one more than its parameters, for a residual)
+MIN_FIT_POINTS = 3
+
 
 @dataclass(frozen=True)
 class ColumnProfile:
@@ -132,13 +135,13 @@ def fit_bagnold(profile: ColumnProfile, depth: float, diameter: float, z0: float
     u(z) = u_b + A f(z), f(z) = √(g h) [((h − z₀)/d)^{3/2} − ((h − z)/d)^{3/2}], is linear in
     (u_b, A); the standard errors come from the residual variance and (XᵀX)⁻¹, and
     R² = 1 − Σ residual² / Σ (u − mean u)². Cells with φ below ``min_area_fraction`` or no
-    velocity are left out. NaN values when fewer than three cells remain.
+    velocity are left out. NaN values when fewer than ``MIN_FIT_POINTS`` cells remain.
     """
     u = profile.velocity_x
     use = ((profile.z >= z0) & (profile.z <= depth) & np.isfinite(u)
            & (np.nan_to_num(profile.area_fraction) >= min_area_fraction))
     n = int(use.sum())
-    if n < 3:
+    if n < MIN_FIT_POINTS:
         return BagnoldFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
     shape = bagnold_velocity(profile.z[use], 0.0, 1.0, depth, diameter, z0, g)
     design = np.column_stack([np.ones(n), shape])

@@ -20,7 +20,7 @@ variance is kinetic stress, as in granjump.fields.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -155,8 +155,7 @@ def truth(spec: SyntheticJump) -> dict[str, float]:
     mu_e = math.tan(spec.zeta) - (f_out - f_in) / (gc * mass) if spec.balanced_bed else math.tan(spec.zeta)
     station_out = spec.x_end + 5 * spec.d
     h_station = float(surface_height(spec, station_out))
-    a_station = spec.a_out if station_out >= spec.x_end else math.nan
-    delta_station = a_station * math.sqrt(spec.g * h_station) * ((h_station - spec.z0) / spec.d) ** 1.5
+    delta_station = _shear_gain(spec, spec.a_out, h_station)
     u_b_station = (q / float(down["rho"]) - 0.6 * delta_station * (h_station - spec.z0)) / h_station
     return {
         "u_mean": float(u_in), "u_star_mean": float(u_out), "mass_flux": q,
@@ -347,8 +346,3 @@ def write_sim(path, spec: SyntheticJump = SyntheticJump()):
     """Write the synthetic sim.nc to ``path``; returns the path."""
     build_sim(spec).to_netcdf(path, engine="netcdf4")
     return path
-
-
-def with_changes(spec: SyntheticJump = SyntheticJump(), **changes) -> SyntheticJump:
-    """A copy of ``spec`` with some parameters changed."""
-    return replace(spec, **changes)
