@@ -1,7 +1,8 @@
 # granjump: the standing-jump study of Méjean, Faug & Einav (2017) as a Snakemake workflow.
 #
 #   snakemake                                   the whole design (profiles/default: 2 cores, --keep-going)
-#   snakemake --config preset=quick             four short runs, the same rules and figures
+#   snakemake --config preset=quick             four short runs, the same rules and figures,
+#                                               written under results/quick/
 #   snakemake results/runs/<run id>/jump.nc --cores 1     one run
 #   snakemake --report results/report.html      the figures, captions and summary in one page
 #
@@ -36,6 +37,9 @@ except InputError as err:
 
 CONFIG_FILE = workflow.configfiles[-1]  # `granjump simulate` reads its scene settings from it
 PRESET = config.get("preset")
+# A preset writes under its own folder, so its short runs never stand in for the full design's.
+RESULTS = f"results/{PRESET}" if PRESET else "results"
+LOGS = f"logs/{PRESET}" if PRESET else "logs"
 RESOURCES = config["resources"]
 PYTHON = sys.executable  # the interpreter running Snakemake, even when the venv is not activated
 
@@ -55,6 +59,6 @@ include: "workflow/rules/figures.smk"
 rule all:
     default_target: True
     input:
-        "results/summary.csv",
-        "results/summary.nc",
+        f"{RESULTS}/summary.csv",
+        f"{RESULTS}/summary.nc",
         FIGURES,

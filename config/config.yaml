@@ -56,7 +56,8 @@ presets:
   quick:
     description: >-
       Four runs (the default, and one each varying slope, opening and friction) with a
-      shorter measuring phase; the same rules and figures, for CI and a first look.
+      measuring phase of half a flow-through time instead of two, and at most 60 s
+      simulated; the same rules and figures, for CI and a first look.
     sweeps:
       slope:
         parameter: zeta_deg
@@ -67,12 +68,14 @@ presets:
       friction:
         parameter: mu
         values: [0.3]
-    scene: {}
+    scene:
+      measure_flow_throughs: 0.5
+      max_time_s: 60.0
 
 # Cluster and scheduler requests, estimated per run from the scene's cost model
 # (granjump.chute.estimate_cost: grains x steps).
 resources:
-  particle_steps_per_s: 2.0e+6     # one core's throughput, from `granjump bench`, particle-steps/s
+  particle_steps_per_s: 5.0e+6     # one core's throughput in particle-steps/s (granjump simulate, default run, here)
   runtime_safety_factor: 2.0       # margin on the estimated wall time
   runtime_min_minutes: 5           # floor of a run's runtime request, minutes
   mem_mb_base: 500                 # interpreter, Numba, NetCDF, MB

@@ -79,27 +79,28 @@ def test_a_bad_value_stops_the_workflow_before_any_job_with_one_clear_line(workd
     assert result.returncode != 0
     assert ("config key sweeps.friction.values.0: -0.05 is less than the minimum of 0 "
             "(grain-grain friction coefficient mu; unit 1)") in result.stderr
-    assert not (workdir / "results").exists()
+    assert not (workdir / "results").exists() and not (workdir / "logs").exists()
 
 
 def test_aggregation_rules_and_report_on_synthetic_runs(workdir):
     """Summary, every figure and the self-contained report, from synthetic runs in place of simulate/analyse."""
     runs = expand_design(load_config(workdir / "config" / "config.yaml"), "quick")
+    results = workdir / "results" / "quick"
     for run in runs:
-        write_synthetic_run(workdir / "results" / "runs" / run["run_id"], run,
+        write_synthetic_run(results / "runs" / run["run_id"], run,
                             status="blow_up" if run["sweeps"] == ("friction",) else "steady")
     result = snakemake(workdir, "--config", "preset=quick")
     assert result.returncode == 0, result.stderr
     assert "rule simulate" not in result.stderr and "rule analyse" not in result.stderr
     for name in ("fig3_profiles", "fig4a_beta", "fig4b_earth_pressure", "fig5_depth_ratio", "fig6_phase_diagram",
                  "fig7_steepness", "compressibility"):
-        assert (workdir / "results" / "figures" / f"{name}.png").stat().st_size > 0, name
-        assert (workdir / "results" / "figures" / f"{name}.pdf").stat().st_size > 0, name
-    summary = (workdir / "results" / "summary.csv").read_text()
+        assert (results / "figures" / f"{name}.png").stat().st_size > 0, name
+        assert (results / "figures" / f"{name}.pdf").stat().st_size > 0, name
+    summary = (results / "summary.csv").read_text()
     assert "blow_up" in summary and "h_star_m" in summary.splitlines()[0]
-    report = snakemake(workdir, "--config", "preset=quick", "--report", "results/report.html")
+    report = snakemake(workdir, "--config", "preset=quick", "--report", "results/quick/report.html")
     assert report.returncode == 0, report.stderr
-    html = (workdir / "results" / "report.html").read_text()
+    html = (results / "report.html").read_text()
     assert "fig6_phase_diagram.png" in html and "summary.csv" in html
     assert "which holds" in html and "0 point(s)" in html  # the lab caption counts the shipped (empty) file
 
@@ -123,14 +124,15 @@ def test_a_tiny_real_run_goes_through_every_stage(workdir):
     config.write_text(config.read_text().replace("presets:\n", "presets:" + SMOKE_PRESET, 1))
     result = snakemake(workdir, "--config", "preset=smoke")
     assert result.returncode == 0, result.stderr
+    results = workdir / "results" / "smoke"
     run = "zeta20_H0.35_d6_mu0.5_e0.5"
     for name in ("sim.nc", "jump.nc"):
-        assert (workdir / "results" / "runs" / run / name).stat().st_size > 0
-    summary = (workdir / "results" / "summary.csv").read_text().splitlines()
+        assert (results / "runs" / run / name).stat().st_size > 0
+    summary = (results / "summary.csv").read_text().splitlines()
     assert len(summary) == 2 and summary[1].startswith(f"{run},{run},20,0.35,0.06,")
     header = summary[0].split(",")
     status = dict(zip(header, summary[1].split(",")))["status"]
     assert status in {"steady", "not_steady", "no_jump", "thin_incoming", "flow_stopped", "blow_up"}
-    assert (workdir / "results" / "figures" / "fig5_depth_ratio.pdf").exists()
-    report = snakemake(workdir, "--config", "preset=smoke", "--report", "results/report.html")
+    assert (results / "figures" / "fig5_depth_ratio.pdf").exists()
+    report = snakemake(workdir, "--config", "preset=smoke", "--report", "results/smoke/report.html")
     assert report.returncode == 0, report.stderr

@@ -13,41 +13,41 @@ SUMMARY_FIGURES = {
     "compressibility": ("compressibility", "Sec. 3.2: compressibility"),
 }
 
-FIGURES = [f"results/figures/{name}.png" for name in
+FIGURES = [f"{RESULTS}/figures/{name}.png" for name in
            ("fig5_depth_ratio", "fig6_phase_diagram", *SUMMARY_FIGURES)]
-FIGURES += ["results/figures/fig3_profiles.png"] if PROFILES_RUN in RUNS else []
+FIGURES += [f"{RESULTS}/figures/fig3_profiles.png"] if PROFILES_RUN in RUNS else []
 
 
 def _figure(name, label):
-    return report(f"results/figures/{name}.png", caption=f"../report/{name}.rst", category="Figures",
+    return report(f"{RESULTS}/figures/{name}.png", caption=f"../report/{name}.rst", category="Figures",
                   labels={"figure": label})
 
 
 rule fig3_profiles:
     input:
-        f"results/runs/{PROFILES_RUN}/jump.nc",
+        f"{RESULTS}/runs/{PROFILES_RUN}/jump.nc",
     output:
         png=_figure("fig3_profiles", "Fig. 3: velocity profiles"),
-        pdf="results/figures/fig3_profiles.pdf",
+        pdf=f"{RESULTS}/figures/fig3_profiles.pdf",
     params:
         run=PROFILES_RUN,
     log:
-        "logs/figures/fig3_profiles.log",
+        f"{LOGS}/figures/fig3_profiles.log",
     shell:
         "{PYTHON:q} -m granjump plot profiles --jump {input:q} -o {output.png:q} > {log:q} 2>&1"
 
 
 rule fig5_depth_ratio:
     input:
-        summary="results/summary_points.csv",
+        summary=f"{RESULTS}/summary_points.csv",
         lab=LAB_POINTS,
     output:
         png=_figure("fig5_depth_ratio", "Fig. 5: depth ratio"),
-        pdf="results/figures/fig5_depth_ratio.pdf",
+        pdf=f"{RESULTS}/figures/fig5_depth_ratio.pdf",
     params:
         n_lab_points=N_LAB_POINTS,
     log:
-        "logs/figures/fig5_depth_ratio.log",
+        f"{LOGS}/figures/fig5_depth_ratio.log",
     shell:
         "{PYTHON:q} -m granjump plot depth-ratio --summary {input.summary:q} --lab {input.lab:q}"
         " -o {output.png:q} > {log:q} 2>&1"
@@ -55,15 +55,17 @@ rule fig5_depth_ratio:
 
 rule fig6_phase_diagram:
     input:
-        summary="results/summary_points.csv",
-        runs=expand("results/runs/{run}/{file}", run=RUNS, file=("sim.nc", "jump.nc")),
+        summary=f"{RESULTS}/summary_points.csv",
+        runs=expand(f"{RESULTS}/runs/{{run}}/{{file}}", run=RUNS, file=("sim.nc", "jump.nc")),
     output:
         png=_figure("fig6_phase_diagram", "Fig. 6: phase diagram"),
-        pdf="results/figures/fig6_phase_diagram.pdf",
+        pdf=f"{RESULTS}/figures/fig6_phase_diagram.pdf",
+    params:
+        runs_dir=f"{RESULTS}/runs",
     log:
-        "logs/figures/fig6_phase_diagram.log",
+        f"{LOGS}/figures/fig6_phase_diagram.log",
     shell:
-        "{PYTHON:q} -m granjump plot phase-diagram --summary {input.summary:q} --runs-dir results/runs"
+        "{PYTHON:q} -m granjump plot phase-diagram --summary {input.summary:q} --runs-dir {params.runs_dir:q}"
         " -o {output.png:q} > {log:q} 2>&1"
 
 
@@ -73,13 +75,13 @@ for _name, (_verb, _label) in SUMMARY_FIGURES.items():
         name:
             _name
         input:
-            "results/summary_points.csv",
+            f"{RESULTS}/summary_points.csv",
         output:
             png=_figure(_name, _label),
-            pdf=f"results/figures/{_name}.pdf",
+            pdf=f"{RESULTS}/figures/{_name}.pdf",
         params:
             figure=_verb,
         log:
-            f"logs/figures/{_name}.log",
+            f"{LOGS}/figures/{_name}.log",
         shell:
             "{PYTHON:q} -m granjump plot {params.figure} --summary {input:q} -o {output.png:q} > {log:q} 2>&1"

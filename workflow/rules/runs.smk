@@ -5,9 +5,9 @@
 
 rule simulate:
     output:
-        "results/runs/{run}/sim.nc",
+        f"{RESULTS}/runs/{{run}}/sim.nc",
     log:
-        "logs/simulate/{run}.log",
+        f"{LOGS}/simulate/{{run}}.log",
     params:
         seed=lambda wildcards: RUNS[wildcards.run]["seed"],
         preset=f"--preset {PRESET}" if PRESET else "",
@@ -24,13 +24,13 @@ rule simulate:
 
 rule analyse:
     input:
-        "results/runs/{run}/sim.nc",
+        f"{RESULTS}/runs/{{run}}/sim.nc",
     output:
-        jump="results/runs/{run}/jump.nc",
-        figure_jump="results/runs/{run}/jump.png",
-        figure_profiles="results/runs/{run}/profiles.png",
+        jump=f"{RESULTS}/runs/{{run}}/jump.nc",
+        figure_jump=f"{RESULTS}/runs/{{run}}/jump.png",
+        figure_profiles=f"{RESULTS}/runs/{{run}}/profiles.png",
     log:
-        "logs/analyse/{run}.log",
+        f"{LOGS}/analyse/{{run}}.log",
     threads: 1
     resources:
         mem_mb=lambda wildcards: JOB_RESOURCES[wildcards.run]["mem_mb"],
@@ -42,4 +42,4 @@ rule analyse:
 
 rule runs:
     input:
-        expand("results/runs/{run}/jump.nc", run=RUNS),
+        expand(f"{RESULTS}/runs/{{run}}/jump.nc", run=RUNS),

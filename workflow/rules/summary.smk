@@ -3,7 +3,7 @@
 
 rule design:
     output:
-        "results/design.csv",
+        f"{RESULTS}/design.csv",
     params:
         runs=list(RUNS.values()),  # a change of the design rewrites the table
     run:
@@ -14,14 +14,14 @@ rule design:
 
 rule summary:
     input:
-        design="results/design.csv",
-        jumps=expand("results/runs/{run}/jump.nc", run=RUNS),
+        design=f"{RESULTS}/design.csv",
+        jumps=expand(f"{RESULTS}/runs/{{run}}/jump.nc", run=RUNS),
     output:
-        table=report("results/summary.csv", caption="../report/summary.rst", category="Summary"),
-        points="results/summary_points.csv",
-        netcdf="results/summary.nc",
+        table=report(f"{RESULTS}/summary.csv", caption="../report/summary.rst", category="Summary"),
+        points=f"{RESULTS}/summary_points.csv",
+        netcdf=f"{RESULTS}/summary.nc",
     log:
-        "logs/summary.log",
+        f"{LOGS}/summary.log",
     shell:
         "{PYTHON:q} -m granjump summary --design {input.design:q} {input.jumps:q}"
         " -o {output.table:q} --points {output.points:q} --netcdf {output.netcdf:q} > {log:q} 2>&1"

@@ -143,9 +143,9 @@ properties:
       particle_steps_per_s:
         type: number
         exclusiveMinimum: 0
-        default: 2.0e+6
+        default: 5.0e+6
         unit: "s-1"
-        description: one core's throughput in particle-steps per second (from `granjump bench`)
+        description: one core's throughput in particle-steps per second (as `granjump simulate` logs it)
       runtime_safety_factor:
         type: number
         minimum: 1
