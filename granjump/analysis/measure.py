@@ -23,6 +23,10 @@ Choices, each a setting in :class:`~granjump.analysis.settings.AnalysisSettings`
   to a cell: its uncertainty is the largest change when either end moves by its own
   uncertainty or by Δx/2, whichever is larger.
 * The general relation's h*/h uses the measured k, k*; its Savage–Hutter variant beside it.
+  Three ratios test the relation's assumptions (each is 1 when its assumption holds):
+  ``hydrostatic_ratio`` = ∫σ_zz dz / (½ ρ̄ g cos ζ h²) at each station, ``jump_mass_ratio`` =
+  the jump's mass over its trapezoid-rule estimate ½ L (∫ρ dz|₁ + ∫ρ dz|₂), and
+  ``basal_load_ratio`` = ∫σ_b dx / (g cos ζ M) over the jump.
 """
 
 from __future__ import annotations
@@ -251,6 +255,15 @@ def measure_flow(sim: xr.Dataset, run: simfile.RunConstants, fit: surface.Surfac
                                             fit.x_start + start_sign * shifts["x_start"],
                                             fit.x_end + end_sign * shifts["x_end"]) - v["mu_e"])
         for start_sign in (-1, 1) for end_sign in (-1, 1))
+    gravity_normal = g * math.cos(zeta)
+    for k, suffix in (("in", ""), ("out", "_star")):
+        v[f"hydrostatic_ratio{suffix}"] = avg[k].normal_force_zz / (0.5 * avg[k].density * gravity_normal * depth[k] ** 2)
+    column_mass = np.nansum(f["mass_density"], axis=0) * dz
+    jump_mass = budget.integrate_along_bed(x, dx, column_mass, fit.x_start, fit.x_end)
+    station_mass = {k: avg[k].density * depth[k] for k in avg}
+    v["jump_mass_ratio"] = jump_mass / (0.5 * out.values["L"] * (station_mass["in"] + station_mass["out"]))
+    v["basal_load_ratio"] = (budget.integrate_along_bed(x, dx, f["basal_normal_stress"], fit.x_start, fit.x_end)
+                             / (gravity_normal * jump_mass))
     mom = budget.momentum_budget(avg["in"], avg["out"], column["in"].x, column["out"].x, x, dx, dz,
                                  f["mass_density"], f["basal_shear_stress"], g, zeta)
     v["momentum_residual"] = mom.residual_fraction

@@ -35,6 +35,11 @@ r = (√(1 + 8Fr²) − 1)/2. (ii) ε = 1, β = β* = k = k* = 1 and L = (h* −
 term is δ (r² − 1)/S and (G) reduces to r (r + 1) = 2 Fr²/(1 − δ/S), Bélanger's form
 with Fr_m² = Fr²/(1 − δ/S).
 
+Assumptions, each measurable in a DEM run (granjump.analysis records the ratios): σ_zz is
+hydrostatic with a depth-uniform density (for a density varying with z, ∫σ_zz dz =
+g cos ζ ∫ρ z dz, not ½ ρ̄ g cos ζ h²); the bed carries the jump's weight with no normal
+acceleration; the trapezoid rule gives M; k is the ratio of the normal-stress resultants.
+
 The physical root. (G) has f(0) = 2β*Fr² > 0 and, for a supercritical incoming flow, two
 positive roots (Descartes) and one negative root. The sequent depth is the larger positive
 root; in limit (i) the smaller is the trivial r = 1 for Fr > 1.

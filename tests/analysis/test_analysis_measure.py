@@ -92,6 +92,8 @@ def test_jump_on_cell_edges_closes_the_relation_exactly(quick_settings):
     assert v["h_ratio"] == pytest.approx(spec.h_out / spec.h_in, rel=1e-9)
     assert v["h_ratio_relation"] == pytest.approx(v["h_ratio"], rel=1e-6)
     assert abs(v["h_ratio_relation"] - v["h_ratio_belanger"]) > 0.1
+    for name in ("hydrostatic_ratio", "hydrostatic_ratio_star", "jump_mass_ratio", "basal_load_ratio"):
+        assert v[name] == pytest.approx(1.0, rel=1e-9), name
 
 
 def test_friction_over_the_jump_off_its_cells_within_its_uncertainty(default_spec, default_measurement):
