@@ -243,6 +243,7 @@ def measure_flow(sim: xr.Dataset, run: simfile.RunConstants, fit: surface.Surfac
         v[f"k_sh{suffix}_passive"] = float(passive) if math.isfinite(gradient[k]) else math.nan
         v[f"k_sh{suffix}"] = savage_hutter_k(run.mu, run.mu_b, passive) if math.isfinite(gradient[k]) else math.nan
         v[f"station_x{suffix}"] = column[k].x
+        v[f"station_depth{suffix}"] = depth[k]
         if b.n_points < profiles.MIN_FIT_POINTS:
             out.reasons.append(f"too few cells ({b.n_points}) above z0 at the {k} station for a Bagnold fit")
     v["h_ratio_mass"] = v["h_star_mass"] / v["h_mass"]

@@ -70,6 +70,8 @@ SCALARS: dict[str, tuple[str, str]] = {
     "station_x": ("m", "position of the upstream station"),
     "station_x_star": ("m", "position of the downstream station"),
     "dead_zone_start": ("m", "upstream edge of the static heap against the gate (NaN if none)"),
+    "station_depth": ("m", "fitted free surface at the upstream station (its depth averages' depth)"),
+    "station_depth_star": ("m", "fitted free surface at the downstream station (its depth averages' depth)"),
     "fit_window_start": ("m", "upstream end of the surface fit's window"),
     "fit_window_end": ("m", "downstream end of the surface fit's window"),
 }

@@ -125,9 +125,8 @@ def profiles_figure(jump: xr.Dataset, path: str | os.PathLike) -> None:
             ax.plot(u[~dense], z[~dense], "D", mfc="none", color="tab:blue", markersize=4,
                     label=f"cells with φ < {MIN_AREA_FRACTION:g} (saltating grains)")
         ax.plot(fit, z, "-", color="tab:green", label="Eq. 3 fit")
-        depth_name = "h" if side == "before" else "h_star"
-        ax.axhline(_scalar(jump, depth_name), color="grey", linestyle=":", linewidth=0.8,
-                   label="h" if side == "before" else "h*")
+        ax.axhline(_scalar(jump, "station_depth" + suffix), color="grey", linestyle=":", linewidth=0.8,
+                   label="fitted free surface at the station")
         ax.text(0.03, 0.97,
                 f"x = {_scalar(jump, 'station_x' + suffix):.2f} m\n"
                 f"u_b = {_scalar(jump, 'bagnold_u_b' + suffix):.3f} m/s\n"
@@ -140,6 +139,6 @@ def profiles_figure(jump: xr.Dataset, path: str | os.PathLike) -> None:
         if filled.any():
             ax.set_ylim(0.0, 1.15 * float(z[filled].max()))
         ax.set_title(title, fontsize=10)
-        ax.legend(loc="lower right", fontsize=8)
+        ax.legend(loc="best", fontsize=7, framealpha=0.6)
     fig.suptitle(f"{jump.attrs.get('run_id') or 'run without an id'}: velocity profiles", fontsize=10)
     _save(fig, path)
