@@ -163,11 +163,12 @@ def final_status(figures: dict[str, float], nonuniformity: float, d: float, incl
 class PhaseMachine:
     """Decides the phase from each period's observation; the runner acts on its answers."""
 
-    def __init__(self, settings: SceneSettings, incline_length: float, flux_floor: float,
+    def __init__(self, settings: SceneSettings, incline_length: float, flux_floor: float, period_s: float,
                  state: PhaseState | None = None):
         self.settings = settings
         self.incline_length = incline_length
         self.flux_floor = flux_floor
+        self.period_s = period_s
         self.state = state if state is not None else PhaseState(phase_starts={"fill": 0.0})
 
     @property
@@ -196,11 +197,19 @@ class PhaseMachine:
         st.flow_through_time = flow_through_time(obs.holdup, obs.inflow, self.flux_floor)
         if phase == OPEN:
             st.phase_end = time + self.settings.open_flow_throughs * st.flow_through_time
-        elif phase == MEASURE:
-            st.phase_end = time + self.settings.measure_flow_throughs * st.flow_through_time
+        elif phase == MEASURE:  # a whole number of periods, so that its samples can be planned
+            st.phase_end = time + self.measure_periods() * self.period_s
             st.measure_start = time
         else:
             st.phase_end = math.inf
+
+    def measure_periods(self) -> int:
+        """Control periods of the measuring phase: its flow-through times, and enough field samples
+        (one per ``field_sample_steps``) for every free-surface snapshot."""
+        s = self.settings
+        span = s.measure_flow_throughs * self.state.flow_through_time
+        samples_per_period = s.control_period_steps // s.field_sample_steps
+        return max(math.ceil(span / self.period_s), math.ceil(s.surface_snapshots / samples_per_period))
 
     def settle_window(self) -> float:
         """Length of the window the settle phase judges (s)."""
@@ -240,7 +249,7 @@ class PhaseMachine:
             start = obs.time - self.settle_window()
             if start >= st.phase_start and window_is_steady(start):
                 self._enter(MEASURE, obs.time, obs)
-        elif st.phase == MEASURE and obs.time >= st.phase_end:
+        elif st.phase == MEASURE and obs.time >= st.phase_end - 0.5 * self.period_s:
             st.measure_end = obs.time
             self.finish(MEASURED, "")  # the runner judges the measurement with the fields
         if not st.finished and obs.time >= s.max_time_s:

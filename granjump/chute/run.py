@@ -88,7 +88,7 @@ class JumpRun:
         self.rng = np.random.default_rng(params.seed)
         self.sim: Simulation | None = None
         self.gate = GateController(settings, g.H, params.d_m, g.incline_length, self.period_s, self.grain_mass)
-        self.phases = PhaseMachine(settings, g.incline_length, self.gate.flux_floor)
+        self.phases = PhaseMachine(settings, g.incline_length, self.gate.flux_floor, self.period_s)
         self.toe = ToeTracker(self.surface_x, g.x_gate, params.d_m, settings)
         self.series = TimeSeries()
         self.x_before = np.zeros(0)
@@ -186,8 +186,7 @@ class JumpRun:
 
     def _start_measuring(self) -> None:
         self.fields = FieldAccumulator(self._field_grid(), bed_wall=BED_WALL)
-        periods = math.ceil((self.phases.state.phase_end - self.sim.time) / self.period_s)
-        self.planned_samples = periods * len(self.chunks(measuring=True))
+        self.planned_samples = self.phases.measure_periods() * len(self.chunks(measuring=True))
 
     def _field_grid(self) -> FieldGrid:
         """The (x, z) grid of the fields: the incline, up to the gate's top edge."""

@@ -64,9 +64,9 @@ class SceneSettings:
     incline_length_m: float = 6.0
     reservoir_width_min_m: float = 1.0
     reservoir_width_over_H: float = 2.0
-    reservoir_height_min_m: float = 1.8
-    reservoir_height_over_H: float = 3.5
-    reservoir_fill_fraction: float = 0.7
+    reservoir_height_min_m: float = 2.5
+    reservoir_height_over_H: float = 7.0
+    reservoir_fill_fraction: float = 0.5
     fill_area_fraction: float = 0.8
     gate_height_min_m: float = 1.5
     gate_height_over_H: float = 3.0

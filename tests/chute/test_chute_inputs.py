@@ -18,7 +18,7 @@ def simulate(argv, tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, names", [
     (["--H", "0.12", "--d", "0.04"], ["H/d = 3", "use H >= 0.16 m", "d <= 0.03 m"]),
-    (["--H", "2.0", "--set", "reservoir_height_over_H=0.5"], ["H = 2 m is not below the reservoir", "use H < 1.26 m"]),
+    (["--H", "2.0", "--set", "reservoir_height_over_H=0.5"], ["H = 2 m is not below the reservoir", "use H < 1.25 m"]),
     (["--set", "reservoir_width_min_m=0.1", "--set", "reservoir_width_over_H=0.1"], ["reservoir_width_min_m", "use >="]),
     (["--set", "incline_length_m=0.5"], ["incline_length_m", "use >= 0.72 m"]),
     (["--e", "1.3"], ["e = 1.3"]),

@@ -77,7 +77,7 @@ def run_machine(machine, observations, steady=lambda t0: True):
 
 
 def test_phases_fill_open_settle_measure_in_order():
-    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0)
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD)
     toe = lambda t: 5.0 - t  # the deposit climbs at 1 m/s
     observations = [Observation(time=PERIOD * k, inflow=30.0, holdup=300.0, toe_position=toe(PERIOD * k))
                     for k in range(1, 3000)]
@@ -93,14 +93,14 @@ def test_phases_fill_open_settle_measure_in_order():
 
 
 def test_flow_stopped_and_max_time_end_the_run():
-    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0)
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD)
     obs = [Observation(PERIOD * k, 30.0 if k < 100 else 0.0, 300.0, math.nan) for k in range(1, 400)]
     run_machine(machine, obs)
     assert machine.state.status == "flow_stopped"
-    machine = PhaseMachine(SETTINGS.replace(fill_max_s=5.0, max_time_s=5.0), L, flux_floor=1.0)
+    machine = PhaseMachine(SETTINGS.replace(fill_max_s=5.0, max_time_s=5.0), L, flux_floor=1.0, period_s=PERIOD)
     run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, math.nan) for k in range(1, 400)])
     assert machine.state.status == "no_jump"
-    machine = PhaseMachine(SETTINGS.replace(fill_max_s=30.0, max_time_s=30.0), L, flux_floor=1.0)
+    machine = PhaseMachine(SETTINGS.replace(fill_max_s=30.0, max_time_s=30.0), L, flux_floor=1.0, period_s=PERIOD)
     run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, 2.0) for k in range(1, 1000)],
                 steady=lambda t0: False)
     assert machine.state.status == "not_steady" and "max_time_s" in machine.state.reason
