@@ -151,10 +151,11 @@ def final_status(figures: dict[str, float], nonuniformity: float, d: float, incl
     if figures["toe_mean_m"] < settings.toe_min_fraction * incline_length:
         return "no_jump", f"the deposit reached the reservoir's exit (toe at {figures['toe_mean_m']:.3g} m)"
     depth_grains = figures["incoming_depth_m"] / d
-    if depth_grains < settings.thin_incoming_grains:
-        return "thin_incoming", (f"the incoming flow is {depth_grains:.2f} grains deep, under "
-                                 f"{settings.thin_incoming_grains:g}")
     failed = failed_criteria(figures, settings, nonuniformity)
+    if depth_grains < settings.thin_incoming_grains:
+        steadiness = ("missed the steady criteria: " + "; ".join(failed)) if failed else "every steady criterion held"
+        return "thin_incoming", (f"the incoming flow is {depth_grains:.2f} grains deep, under "
+                                 f"{settings.thin_incoming_grains:g}; the measuring phase {steadiness}")
     if failed:
         return "not_steady", "the measuring phase missed the steady criteria: " + "; ".join(failed)
     return "steady", "every steady criterion held over the measuring phase"
