@@ -11,11 +11,11 @@ so the tangential increment k_s v_t dt uses the mid-step velocity. Velocities at
 read as v_n = v_{n−½} + a_n dt / 2. Cundall damping (an option) multiplies each component of
 a_n by 1 − λ sign(a_n v_n).
 
-Each step: (1) kick, drift, free the history slots of contacts that ended at the last force
-evaluation, largest displacement since the last rebuild; (2) rebuild the pair list when a grain
-has moved more than skin/2 (or when asked), wrapping x into the periodic box and, every
-``resort_interval`` steps, re-sorting the particle arrays into cell order; (3) pair and wall
-forces, overlap check.
+Each step: (1) kick and drift, largest displacement since the last rebuild; (2) rebuild the
+pair list when a grain has moved more than skin/2 (or when asked): history into the owners'
+slots, x wrapped into the periodic box, cell binning, every ``resort_interval`` steps a
+re-sort of the particle arrays into cell order, the new list, history back from the slots;
+(3) pair and wall forces, overlap check.
 """
 
 from __future__ import annotations
@@ -70,6 +70,12 @@ from granjump.dem.layout import (
     P_XMIN,
     P_YOUNG,
     P_ZETA,
+    PCN,
+    PFN,
+    PFT,
+    PI,
+    PJ,
+    PS,
     R,
     S_CODE,
     S_INDEX,
@@ -115,44 +121,69 @@ def accelerations(pf, n, par, out):
 
 
 @njit(cache=True)
-def _grow_slots(skey, sft, sfn, sstamp, width):
+def _grow_slots(skey, sft, sfn, width):
     n = skey.shape[0]
     old = skey.shape[1]
     k2 = np.full((n, width), EMPTY, dtype=np.int64)
     t2 = np.zeros((n, width), dtype=np.float64)
     f2 = np.zeros((n, width), dtype=np.float64)
-    s2 = np.full((n, width), -1, dtype=np.int64)
     k2[:, :old] = skey
     t2[:, :old] = sft
     f2[:, :old] = sfn
-    s2[:, :old] = sstamp
-    return k2, t2, f2, s2
+    return k2, t2, f2
 
 
 @njit(cache=True)
-def _resort(pf, pid, skey, sft, sfn, sstamp, scount, order, n):
-    """Permute particle columns and slot rows into ``order`` (in place)."""
+def _permute_rows(arr, order, n):
+    tmp = arr[order[:n]].copy()
+    arr[:n] = tmp
+
+
+@njit(cache=True)
+def _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n):
+    """Permute particle columns, slot rows and wall-history rows into ``order`` (in place)."""
     tmp = np.empty(n, dtype=np.float64)
     for f in range(N_FIELDS):
         row = pf[f]
         for k in range(n):
             tmp[k] = row[order[k]]
         row[:n] = tmp
-    itmp = pid[order[:n]].copy()
-    pid[:n] = itmp
-    skey[:n] = skey[order[:n]].copy()
-    sft[:n] = sft[order[:n]].copy()
-    sfn[:n] = sfn[order[:n]].copy()
-    sstamp[:n] = sstamp[order[:n]].copy()
-    scount[:n] = scount[order[:n]].copy()
+    _permute_rows(pid, order, n)
+    _permute_rows(skey, order, n)
+    _permute_rows(sft, order, n)
+    _permute_rows(sfn, order, n)
+    _permute_rows(scount, order, n)
+    _permute_rows(wft, order, n)
+    _permute_rows(wfn, order, n)
+    _permute_rows(wtouch, order, n)
 
 
 @njit(cache=True)
-def _rebuild(pf, pid, n, n_walls, par, meta, skey, sft, sfn, sstamp, scount, pi, pj, ps, skin_len, r_max):
-    """Wrap, bin, maybe re-sort, build the pair list, make room in the history slots."""
+def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max):
+    """Move history to slots, wrap, bin, maybe re-sort, build and orient the list, restore history."""
     periodic = par[P_PERIODIC] != 0.0
     xmin = par[P_XMIN]
     xmax = par[P_XMAX]
+    skin_len = par[P_SKIN]
+    zeta = par[P_ZETA]
+    kn_nom = par[P_KN]
+    young = par[P_YOUNG]
+    radius_stiff = par[P_RADIUS_STIFF] != 0.0
+    # (a) the touching pairs' history into the owners' slots
+    for p in range(n):
+        scount[p] = 0
+    for k in range(meta[M_NPAIRS]):
+        if ptouch[k] == 0:
+            continue
+        a = pij[PI, k]
+        c = scount[a]
+        if c == skey.shape[1]:
+            skey, sft, sfn = _grow_slots(skey, sft, sfn, 2 * c)
+        skey[a, c] = pid[pij[PJ, k]]
+        sft[a, c] = pp[PFT, k]
+        sfn[a, c] = pp[PFN, k]
+        scount[a] = c + 1
+    # (b) wrap and bin, maybe re-sort
     x = pf[X]
     if periodic:
         length = xmax - xmin
@@ -163,66 +194,181 @@ def _rebuild(pf, pid, n, n_walls, par, meta, skey, sft, sfn, sstamp, scount, pi,
     order = np.empty(n, dtype=np.int64)
     bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order)
     if meta[M_SINCE_SORT] >= meta[M_RESORT_INTERVAL]:
-        _resort(pf, pid, skey, sft, sfn, sstamp, scount, order, n)
+        _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n)
         for k in range(n):
             order[k] = k
         meta[M_SINCE_SORT] = 0
-    npairs, pi, pj, ps = build_pairs(
-        pf, n, skin_len, periodic, xmin, xmax, x0, z0, wx, wz, nx, nz, wrap, cell_start, order, pi, pj, ps
+    # (c) the new list, each pair oriented from the smaller permanent id, history restored
+    npairs, pij, pp, ptouch = build_pairs(
+        pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
     )
-    meta[M_NPAIRS] = npairs
-    # room for every contact the list can open before the next rebuild
-    need = np.empty(n, dtype=np.int64)
-    for p in range(n):
-        need[p] = scount[p] + n_walls
+    r = pf[R]
+    m = pf[M]
     for k in range(npairs):
-        p = pi[k]
-        q = pj[k]
-        if pid[p] < pid[q]:
-            need[p] += 1
-        else:
-            need[q] += 1
-    most = 0
-    for p in range(n):
-        if need[p] > most:
-            most = need[p]
-    if most > skey.shape[1]:
-        skey, sft, sfn, sstamp = _grow_slots(skey, sft, sfn, sstamp, max(most, 2 * skey.shape[1]))
+        a = pij[PI, k]
+        b = pij[PJ, k]
+        if pid[b] < pid[a]:
+            a, b = b, a
+            pij[PI, k] = a
+            pij[PJ, k] = b
+            pp[PS, k] = -pp[PS, k]
+        kn = pair_stiffness(kn_nom, young, r[a], r[b], radius_stiff)
+        pp[PCN, k] = dashpot(zeta, m[a] * m[b] / (m[a] + m[b]), kn)
+        key = pid[b]
+        ptouch[k] = 0
+        pp[PFT, k] = 0.0
+        pp[PFN, k] = 0.0
+        for s in range(scount[a]):
+            if skey[a, s] == key:
+                ptouch[k] = 1
+                pp[PFT, k] = sft[a, s]
+                pp[PFN, k] = sfn[a, s]
+                break
+    meta[M_NPAIRS] = npairs
     for p in range(n):
         pf[XREF, p] = pf[X, p]
         pf[ZREF, p] = pf[Z, p]
     meta[M_REBUILDS] += 1
     meta[M_REBUILD] = 0
-    return skey, sft, sfn, sstamp, pi, pj, ps
-
-
-@njit(cache=True, inline="always")
-def _slot(skey, sft, scount, a, key):
-    """Index of a's slot for ``key``, opening a fresh one (F_t = 0) when there is none."""
-    c = scount[a]
-    for s in range(c):
-        if skey[a, s] == key:
-            return s
-    skey[a, c] = key
-    sft[a, c] = 0.0
-    scount[a] = c + 1
-    return c
+    return pij, pp, ptouch, skey, sft, sfn
 
 
 @njit(cache=True)
-def advance(pf, pid, n, walls, par, meta, skey, sft, sfn, sstamp, scount, pi, pj, ps, n_steps, status, status_f):
-    """Advance ``n_steps`` steps (see the module docstring).
+def _kick_drift(pf, n, par):
+    """Kick and drift every grain, zero the forces.
 
-    Arrays as in :mod:`granjump.dem.layout`; ``walls`` (n_walls, WALL_FIELDS).
-    Returns (skey, sft, sfn, sstamp, pi, pj, ps, largest overlap ratio seen); the arrays are
-    new objects only when they had to grow. On a blow-up ``status`` holds
-    [code, internal index, partner key, step] and ``status_f[0]`` the overlap ratio, and the
-    run stops after that step (meta[M_STEP] is the last completed step).
+    Returns (largest squared displacement since the last rebuild, first non-finite row or −1).
     """
     dt = par[P_DT]
     gx = par[P_GX]
     gz = par[P_GZ]
     lam = par[P_CUNDALL]
+    x = pf[X]
+    z = pf[Z]
+    vx = pf[VX]
+    vz = pf[VZ]
+    w = pf[W]
+    fx = pf[FX]
+    fz = pf[FZ]
+    tq = pf[TQ]
+    invm = pf[INVM]
+    invi = pf[INVI]
+    freex = pf[FREEX]
+    freez = pf[FREEZ]
+    freew = pf[FREEW]
+    xref = pf[XREF]
+    zref = pf[ZREF]
+    maxd2 = 0.0
+    bad = -1
+    for p in range(n):
+        ax = _damped(freex[p] * (fx[p] * invm[p] + gx), vx[p], dt, lam)
+        az = _damped(freez[p] * (fz[p] * invm[p] + gz), vz[p], dt, lam)
+        aw = _damped(freew[p] * (tq[p] * invi[p]), w[p], dt, lam)
+        vx[p] += ax * dt
+        vz[p] += az * dt
+        w[p] += aw * dt
+        x[p] += vx[p] * dt
+        z[p] += vz[p] * dt
+        fx[p] = 0.0
+        fz[p] = 0.0
+        tq[p] = 0.0
+        ddx = x[p] - xref[p]
+        ddz = z[p] - zref[p]
+        d2 = ddx * ddx + ddz * ddz
+        if d2 > maxd2:
+            maxd2 = d2
+        if not (math.isfinite(x[p]) and math.isfinite(z[p])) and bad < 0:
+            bad = p
+    return maxd2, bad
+
+
+@njit(cache=True, inline="always")
+def _report(status, status_f, code, row, partner, step, ratio):
+    """Keep the first blow-up of the run."""
+    if status[S_CODE] == OK:
+        status[S_CODE] = code
+        status[S_INDEX] = row
+        status[S_PARTNER] = partner
+        status[S_STEP] = step
+        status_f[0] = ratio
+
+
+@njit(cache=True)
+def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
+    """Forces of every touching candidate pair; returns the largest overlap ratio δ / r_min."""
+    dt = par[P_DT]
+    kn_nom = par[P_KN]
+    young = par[P_YOUNG]
+    nu = par[P_NU]
+    mu = par[P_MU]
+    maxov = par[P_MAXOV]
+    radius_stiff = par[P_RADIUS_STIFF] != 0.0
+    x = pf[X]
+    z = pf[Z]
+    vx = pf[VX]
+    vz = pf[VZ]
+    w = pf[W]
+    fx = pf[FX]
+    fz = pf[FZ]
+    tq = pf[TQ]
+    r = pf[R]
+    pi = pij[PI]
+    pj = pij[PJ]
+    ps = pp[PS]
+    pcn = pp[PCN]
+    pft = pp[PFT]
+    pfn = pp[PFN]
+    worst = 0.0
+    for k in range(npairs):
+        a = pi[k]
+        b = pj[k]
+        dx = x[b] + ps[k] - x[a]
+        dz = z[b] - z[a]
+        ra = r[a]
+        rb = r[b]
+        rsum = ra + rb
+        d2 = dx * dx + dz * dz
+        if d2 >= rsum * rsum:
+            if ptouch[k] != 0:
+                ptouch[k] = 0
+                pft[k] = 0.0
+                pfn[k] = 0.0
+            continue
+        d = math.sqrt(d2)
+        delta = rsum - d
+        ratio = delta / min(ra, rb)
+        if ratio > worst:
+            worst = ratio
+        if ratio > maxov or d == 0.0:
+            _report(status, status_f, BLOWUP_OVERLAP, a, pid[b], step, ratio)
+            if d == 0.0:
+                continue
+        nx = dx / d
+        nz = dz / d
+        la = ra - 0.5 * delta
+        lb = rb - 0.5 * delta
+        vn, vt = relative_velocity(vx[b] - vx[a], vz[b] - vz[a], nx, nz, la, w[a], lb, w[b])
+        kn = pair_stiffness(kn_nom, young, ra, rb, radius_stiff)
+        fn, ft = normal_and_tangential(delta, vn, vt, pft[k], kn, pcn[k], nu * kn, mu, dt)
+        pft[k] = ft
+        pfn[k] = fn
+        ptouch[k] = 1
+        # F_a = −F_n n + F_t t with t = (−n_z, n_x)
+        fxa = -fn * nx - ft * nz
+        fza = -fn * nz + ft * nx
+        fx[a] += fxa
+        fz[a] += fza
+        fx[b] -= fxa
+        fz[b] -= fza
+        tq[a] -= la * ft
+        tq[b] -= lb * ft
+    return worst
+
+
+@njit(cache=True)
+def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
+    """Forces of every grain–wall contact; returns the largest overlap ratio δ / r."""
+    dt = par[P_DT]
     kn_nom = par[P_KN]
     young = par[P_YOUNG]
     nu = par[P_NU]
@@ -232,190 +378,102 @@ def advance(pf, pid, n, walls, par, meta, skey, sft, sfn, sstamp, scount, pi, pj
     radius_stiff = par[P_RADIUS_STIFF] != 0.0
     wall_half_mass = par[P_WALL_HALF_MASS] != 0.0
     min_friction = par[P_MIN_FRICTION] != 0.0
-    skin_len = par[P_SKIN]
-    half_skin2 = 0.25 * skin_len * skin_len
-    n_walls = walls.shape[0]
+    x = pf[X]
+    z = pf[Z]
+    vx = pf[VX]
+    vz = pf[VZ]
+    w = pf[W]
+    fx = pf[FX]
+    fz = pf[FZ]
+    tq = pf[TQ]
+    r = pf[R]
+    m = pf[M]
+    worst = 0.0
+    for k in range(walls.shape[0]):
+        wall = walls[k]
+        muw = wall[W_FRICTION]
+        if min_friction and mu < muw:
+            muw = mu
+        for p in range(n):
+            delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p])
+            if delta <= 0.0:
+                if wtouch[p, k] != 0:
+                    wtouch[p, k] = 0
+                    wft[p, k] = 0.0
+                    wfn[p, k] = 0.0
+                continue
+            ratio = delta / r[p]
+            if ratio > worst:
+                worst = ratio
+            if ratio > maxov:
+                _report(status, status_f, BLOWUP_OVERLAP, p, -1 - k, step, ratio)
+            la = r[p] - 0.5 * delta
+            vn, vt = relative_velocity(-vx[p], -vz[p], nx, nz, la, w[p], 0.0, 0.0)
+            kn = wall_stiffness(kn_nom, young, r[p], radius_stiff)
+            meff = 0.5 * m[p] if wall_half_mass else m[p]
+            fn, ft = normal_and_tangential(delta, vn, vt, wft[p, k], kn, dashpot(zeta, meff, kn), nu * kn, muw, dt)
+            wft[p, k] = ft
+            wfn[p, k] = fn
+            wtouch[p, k] = 1
+            fx[p] += -fn * nx - ft * nz
+            fz[p] += -fn * nz + ft * nx
+            tq[p] -= la * ft
+    return worst
+
+
+@njit(cache=True)
+def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch,
+            n_steps, status, status_f):  # fmt: skip
+    """Advance ``n_steps`` steps (see the module docstring).
+
+    Arrays as in :mod:`granjump.dem.layout`; ``walls`` (n_walls, WALL_FIELDS).
+    Returns (pij, pp, ptouch, skey, sft, sfn, largest overlap ratio seen); the arrays are new
+    objects only when they had to grow. On a blow-up ``status`` holds [code, internal index,
+    partner key, step] and ``status_f[0]`` the overlap ratio, and the run stops after that
+    step (meta[M_STEP] is the last completed step).
+    """
+    half_skin2 = 0.25 * par[P_SKIN] * par[P_SKIN]
     status[S_CODE] = OK
     worst = 0.0
     if n == 0:
         meta[M_STEP] += n_steps
-        return skey, sft, sfn, sstamp, pi, pj, ps, worst
-    r_max = 0.0
-    for p in range(n):
-        if pf[R, p] > r_max:
-            r_max = pf[R, p]
-
+        return pij, pp, ptouch, skey, sft, sfn, worst
+    r_max = pf[R, :n].max()
     for _ in range(n_steps):
-        last = meta[M_STEP]
-        step = last + 1
-        x = pf[X]
-        z = pf[Z]
-        vx = pf[VX]
-        vz = pf[VZ]
-        w = pf[W]
-        fx = pf[FX]
-        fz = pf[FZ]
-        tq = pf[TQ]
-        # (1) kick, drift, free ended contacts, displacement since the rebuild
-        maxd2 = 0.0
-        bad = -1
-        for p in range(n):
-            c = scount[p]
-            s = 0
-            while s < c:
-                if sstamp[p, s] != last:
-                    c -= 1
-                    skey[p, s] = skey[p, c]
-                    sft[p, s] = sft[p, c]
-                    sfn[p, s] = sfn[p, c]
-                    sstamp[p, s] = sstamp[p, c]
-                    skey[p, c] = EMPTY
-                else:
-                    s += 1
-            scount[p] = c
-            ax = _damped(pf[FREEX, p] * (fx[p] * pf[INVM, p] + gx), vx[p], dt, lam)
-            az = _damped(pf[FREEZ, p] * (fz[p] * pf[INVM, p] + gz), vz[p], dt, lam)
-            aw = _damped(pf[FREEW, p] * (tq[p] * pf[INVI, p]), w[p], dt, lam)
-            vx[p] += ax * dt
-            vz[p] += az * dt
-            w[p] += aw * dt
-            x[p] += vx[p] * dt
-            z[p] += vz[p] * dt
-            fx[p] = 0.0
-            fz[p] = 0.0
-            tq[p] = 0.0
-            ddx = x[p] - pf[XREF, p]
-            ddz = z[p] - pf[ZREF, p]
-            d2 = ddx * ddx + ddz * ddz
-            if d2 > maxd2:
-                maxd2 = d2
-            if not (math.isfinite(x[p]) and math.isfinite(z[p])) and bad < 0:
-                bad = p
+        step = meta[M_STEP] + 1
+        maxd2, bad = _kick_drift(pf, n, par)
         if bad >= 0:
-            status[S_CODE] = BLOWUP_NAN
-            status[S_INDEX] = bad
-            status[S_PARTNER] = EMPTY
-            status[S_STEP] = step
+            _report(status, status_f, BLOWUP_NAN, bad, EMPTY, step, 0.0)
             meta[M_STEP] = step
             break
-        # (2) neighbour list
         meta[M_SINCE_SORT] += 1
-        if meta[M_REBUILD] != 0 or maxd2 > half_skin2 or skin_len == 0.0:
-            skey, sft, sfn, sstamp, pi, pj, ps = _rebuild(
-                pf, pid, n, n_walls, par, meta, skey, sft, sfn, sstamp, scount, pi, pj, ps, skin_len, r_max
+        if meta[M_REBUILD] != 0 or maxd2 > half_skin2 or half_skin2 == 0.0:
+            pij, pp, ptouch, skey, sft, sfn = _rebuild(
+                pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max
             )
-            x = pf[X]
-            z = pf[Z]
-        r = pf[R]
-        m = pf[M]
-        # (3) forces: grain pairs
-        npairs = meta[M_NPAIRS]
-        for k in range(npairs):
-            p = pi[k]
-            q = pj[k]
-            dx = x[q] + ps[k] - x[p]
-            dz = z[q] - z[p]
-            rsum = r[p] + r[q]
-            d2 = dx * dx + dz * dz
-            if d2 >= rsum * rsum:
-                continue
-            if pid[p] < pid[q]:
-                a = p
-                b = q
-            else:
-                a = q
-                b = p
-                dx = -dx
-                dz = -dz
-            d = math.sqrt(d2)
-            delta = rsum - d
-            ratio = delta / min(r[a], r[b])
-            if ratio > worst:
-                worst = ratio
-            if (ratio > maxov or d == 0.0) and status[S_CODE] == OK:
-                status[S_CODE] = BLOWUP_OVERLAP
-                status[S_INDEX] = a
-                status[S_PARTNER] = pid[b]
-                status[S_STEP] = step
-                status_f[0] = ratio
-            if d == 0.0:
-                continue
-            nx = dx / d
-            nz = dz / d
-            tx = -nz
-            tz = nx
-            la = r[a] - 0.5 * delta
-            lb = r[b] - 0.5 * delta
-            vn, vt = relative_velocity(vx[b] - vx[a], vz[b] - vz[a], nx, nz, la, w[a], lb, w[b])
-            kn = pair_stiffness(kn_nom, young, r[a], r[b], radius_stiff)
-            cn = dashpot(zeta, m[a] * m[b] / (m[a] + m[b]), kn)
-            s = _slot(skey, sft, scount, a, pid[b])
-            fn, ft = normal_and_tangential(delta, vn, vt, sft[a, s], kn, cn, nu * kn, mu, dt)
-            sft[a, s] = ft
-            sfn[a, s] = fn
-            sstamp[a, s] = step
-            fxa = -fn * nx + ft * tx
-            fza = -fn * nz + ft * tz
-            fx[a] += fxa
-            fz[a] += fza
-            fx[b] -= fxa
-            fz[b] -= fza
-            tq[a] -= la * ft
-            tq[b] -= lb * ft
-        # walls
-        for p in range(n):
-            for k in range(n_walls):
-                delta, nx, nz = wall_geometry(walls[k], x[p], z[p], r[p])
-                if delta <= 0.0:
-                    continue
-                ratio = delta / r[p]
-                if ratio > worst:
-                    worst = ratio
-                if ratio > maxov and status[S_CODE] == OK:
-                    status[S_CODE] = BLOWUP_OVERLAP
-                    status[S_INDEX] = p
-                    status[S_PARTNER] = -1 - k
-                    status[S_STEP] = step
-                    status_f[0] = ratio
-                tx = -nz
-                tz = nx
-                la = r[p] - 0.5 * delta
-                vn, vt = relative_velocity(-vx[p], -vz[p], nx, nz, la, w[p], 0.0, 0.0)
-                kn = wall_stiffness(kn_nom, young, r[p], radius_stiff)
-                meff = 0.5 * m[p] if wall_half_mass else m[p]
-                cn = dashpot(zeta, meff, kn)
-                muw = walls[k, W_FRICTION]
-                if min_friction and mu < muw:
-                    muw = mu
-                s = _slot(skey, sft, scount, p, -1 - k)
-                fn, ft = normal_and_tangential(delta, vn, vt, sft[p, s], kn, cn, nu * kn, muw, dt)
-                sft[p, s] = ft
-                sfn[p, s] = fn
-                sstamp[p, s] = step
-                fx[p] += -fn * nx + ft * tx
-                fz[p] += -fn * nz + ft * tz
-                tq[p] -= la * ft
+        worst = max(worst, _pair_forces(pf, pid, par, pij, pp, ptouch, meta[M_NPAIRS], step, status, status_f))
+        worst = max(worst, _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f))
         meta[M_STEP] = step
         if status[S_CODE] != OK:
             break
-    return skey, sft, sfn, sstamp, pi, pj, ps, worst
+    return pij, pp, ptouch, skey, sft, sfn, worst
 
 
 @njit(cache=True)
-def contact_table(pf, pid, n, walls, par, skey, sft, sfn, sstamp, scount, row_of_pid, step):
-    """The contacts seen at force evaluation ``step``, as flat arrays (owner = smaller id).
+def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wtouch):
+    """The contacts of the last force evaluation as flat arrays: grain pairs, then wall contacts.
 
-    Returns (i, j, wall, normal (n, 2), F_n, F_t, δ, branch (n, 2)); ids are permanent ids;
-    for a wall contact j = −1, the branch runs from i's centre to the contact point (the
-    middle of the overlap), otherwise to j's centre (minimum image).
+    Returns (i, j, wall, normal (n, 2), F_n, F_t, δ, branch (n, 2)); ids are permanent ids,
+    i the smaller of a pair; for a wall contact j = −1 and the branch runs from i's centre to
+    the contact point (the middle of the overlap), otherwise to j's centre (minimum image).
     """
-    periodic = par[P_PERIODIC] != 0.0
-    length = par[P_XMAX] - par[P_XMIN]
+    n_walls = walls.shape[0]
     total = 0
+    for k in range(npairs):
+        total += ptouch[k]
     for p in range(n):
-        for s in range(scount[p]):
-            if sstamp[p, s] == step:
-                total += 1
+        for w in range(n_walls):
+            total += wtouch[p, w]
     ci = np.empty(total, dtype=np.int64)
     cj = np.empty(total, dtype=np.int64)
     cw = np.empty(total, dtype=np.int64)
@@ -424,42 +482,44 @@ def contact_table(pf, pid, n, walls, par, skey, sft, sfn, sstamp, scount, row_of
     cft = np.empty(total, dtype=np.float64)
     overlap = np.empty(total, dtype=np.float64)
     branch = np.empty((total, 2), dtype=np.float64)
-    k = 0
     x = pf[X]
     z = pf[Z]
     r = pf[R]
+    c = 0
+    for k in range(npairs):
+        if ptouch[k] == 0:
+            continue
+        a = pij[PI, k]
+        b = pij[PJ, k]
+        dx = x[b] + pp[PS, k] - x[a]
+        dz = z[b] - z[a]
+        d = math.sqrt(dx * dx + dz * dz)
+        ci[c] = pid[a]
+        cj[c] = pid[b]
+        cw[c] = -1
+        normal[c, 0] = dx / d
+        normal[c, 1] = dz / d
+        cfn[c] = pp[PFN, k]
+        cft[c] = pp[PFT, k]
+        overlap[c] = r[a] + r[b] - d
+        branch[c, 0] = dx
+        branch[c, 1] = dz
+        c += 1
     for p in range(n):
-        for s in range(scount[p]):
-            if sstamp[p, s] != step:
+        for w in range(n_walls):
+            if wtouch[p, w] == 0:
                 continue
-            key = skey[p, s]
-            ci[k] = pid[p]
-            cfn[k] = sfn[p, s]
-            cft[k] = sft[p, s]
-            if key >= 0:
-                q = row_of_pid[key]
-                dx = x[q] - x[p]
-                if periodic:
-                    dx -= length * np.round(dx / length)
-                dz = z[q] - z[p]
-                d = math.sqrt(dx * dx + dz * dz)
-                cj[k] = key
-                cw[k] = -1
-                normal[k, 0] = dx / d
-                normal[k, 1] = dz / d
-                overlap[k] = r[p] + r[q] - d
-                branch[k, 0] = dx
-                branch[k, 1] = dz
-            else:
-                wk = -1 - key
-                delta, nx, nz = wall_geometry(walls[wk], x[p], z[p], r[p])
-                cj[k] = -1
-                cw[k] = wk
-                normal[k, 0] = nx
-                normal[k, 1] = nz
-                overlap[k] = delta
-                arm = r[p] - 0.5 * delta
-                branch[k, 0] = arm * nx
-                branch[k, 1] = arm * nz
-            k += 1
+            delta, nx, nz = wall_geometry(walls[w], x[p], z[p], r[p])
+            ci[c] = pid[p]
+            cj[c] = -1
+            cw[c] = w
+            normal[c, 0] = nx
+            normal[c, 1] = nz
+            cfn[c] = wfn[p, w]
+            cft[c] = wft[p, w]
+            overlap[c] = delta
+            arm = r[p] - 0.5 * delta
+            branch[c, 0] = arm * nx
+            branch[c, 1] = arm * nz
+            c += 1
     return ci, cj, cw, normal, cfn, cft, overlap, branch

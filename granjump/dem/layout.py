@@ -13,11 +13,15 @@ Particles (internal order, re-sorted into cell order now and then) are one float
 
 ``pid`` (N,) int64 holds each row's permanent particle id.
 
-Contact history lives in fixed slots of the grain with the smaller permanent id (the owner):
-``skey`` (N, S) int64 partner's permanent id, or −1 − k for wall k; ``sft`` (N, S) the
-tangential force F_t (signed along t = (−n_z, n_x), n from owner to partner);
-``sfn`` (N, S) the last normal force; ``sstamp`` (N, S) the force evaluation that last saw
-the contact; ``scount`` (N,) slots in use (0..scount−1, compact).
+Contact history lives with the candidate pair list (LAMMPS-style), oriented so that the first
+grain (the owner, a) has the smaller permanent id: ``pij`` (2, P) int64 rows PI, PJ (a, b);
+``pp`` (PAIR_FIELDS, P) float64 rows PS (periodic shift added to x_b − x_a), PCN (the pair's
+c_n), PFT (F_t, signed along t = (−n_z, n_x), n from a to b), PFN (last F_n); ``ptouch`` (P,)
+int8, 1 when the pair touched at the last force evaluation. At a rebuild the touching pairs'
+history goes into fixed slots of the owner keyed by the partner's permanent id (``skey``,
+``sft``, ``sfn`` (N, S), ``scount`` (N,)) and the new list takes it back from there, so no
+rebuild or re-sort loses or flips it. Wall contacts keep theirs per grain and wall:
+``wft``, ``wfn`` (N, n_walls) float64 and ``wtouch`` (N, n_walls) int8.
 
 Scalars travel in ``par`` (float64, P_FIELDS) and ``meta`` (int64, M_FIELDS).
 """
@@ -51,7 +55,11 @@ P_FIELDS = 17
 M_NPAIRS, M_REBUILD, M_SINCE_SORT, M_REBUILDS, M_RESORT_INTERVAL, M_STEP = range(6)
 M_FIELDS = 6
 
-#: skey value of an unused slot
+PI, PJ = 0, 1
+PS, PCN, PFT, PFN = range(4)
+PAIR_FIELDS = 4
+
+#: marker for "no partner" in status reports
 EMPTY = -(2**62)
 
 # status codes returned by the stepping kernel

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from granjump.dem.layout import R, X, Z
+from granjump.dem.layout import PI, PJ, PS, R, X, Z
 
 #: most cells per particle (a grain far from the rest enlarges the cells instead)
 _MAX_CELLS_PER_PARTICLE = 4
@@ -106,66 +106,53 @@ def bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order):
 
 
 @njit(cache=True)
-def _grow_pairs(pi, pj, ps, need):
-    cap = max(2 * pi.shape[0], need)
-    ni = np.empty(cap, dtype=np.int64)
-    nj = np.empty(cap, dtype=np.int64)
-    ns = np.empty(cap, dtype=np.float64)
-    m = pi.shape[0]
-    ni[:m] = pi
-    nj[:m] = pj
-    ns[:m] = ps
-    return ni, nj, ns
+def grow_pairs(pij, pp, ptouch, need):
+    """Copies of the pair arrays with room for at least ``need`` pairs (doubling)."""
+    cap = max(2 * pij.shape[1], need)
+    old = pij.shape[1]
+    nij = np.zeros((pij.shape[0], cap), dtype=pij.dtype)
+    npp = np.zeros((pp.shape[0], cap), dtype=pp.dtype)
+    nt = np.zeros(cap, dtype=ptouch.dtype)
+    nij[:, :old] = pij
+    npp[:, :old] = pp
+    nt[:old] = ptouch
+    return nij, npp, nt
 
 
 @njit(cache=True)
-def build_pairs(pf, n, skin, periodic, xmin, xmax, x0, z0, wx, wz, nx, nz, wrap, cell_start, order, pi, pj, ps):
-    """Half-stencil candidate pairs closer than r_p + r_q + skin.
+def _scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, pij, pp):
+    """One pass of the half stencil over cell-ordered copies (xs, zs, rs); returns the pair count.
 
-    Returns (n_pairs, pi, pj, ps); the arrays are reallocated (doubled) when full.
+    Stores pairs while they fit in ``pij``/``pp`` and keeps counting past the end.
     """
-    x = pf[X]
-    z = pf[Z]
-    r = pf[R]
-    length = xmax - xmin
+    cap = pij.shape[1]
     npairs = 0
-    # forward half stencil
-    offx = (1, -1, 0, 1)
-    offz = (0, 1, 1, 1)
     for cz in range(nz):
         for cx in range(nx):
             c = cz * nx + cx
             for a in range(cell_start[c], cell_start[c + 1]):
-                p = order[a]
-                xp = x[p]
-                zp = z[p]
-                rp = r[p] + skin
-                # same cell, later entries
-                for b in range(a + 1, cell_start[c + 1]):
-                    q = order[b]
-                    dx = x[q] - xp
-                    shift = 0.0
-                    if periodic and not wrap:
-                        shift = -length * np.round(dx / length)
-                        dx += shift
-                    dz = z[q] - zp
-                    cut = rp + r[q]
-                    if dx * dx + dz * dz < cut * cut:
-                        if npairs == pi.shape[0]:
-                            pi, pj, ps = _grow_pairs(pi, pj, ps, npairs + 1)
-                        pi[npairs] = p
-                        pj[npairs] = q
-                        ps[npairs] = shift
-                        npairs += 1
-                for k in range(4):
-                    ox = offx[k]
-                    if periodic and not wrap and ox != 0:
+                xp = xs[a]
+                zp = zs[a]
+                rp = rs[a] + skin
+                # forward half stencil: (0, 0) later entries, (+1, 0), (−1, +1), (0, +1), (+1, +1)
+                for k in range(5):
+                    if k == 0:
+                        ox, oz = 0, 0
+                    elif k == 1:
+                        ox, oz = 1, 0
+                    elif k == 2:
+                        ox, oz = -1, 1
+                    elif k == 3:
+                        ox, oz = 0, 1
+                    else:
+                        ox, oz = 1, 1
+                    if minimum_image and ox != 0:
                         continue
                     ncx = cx + ox
-                    ncz = cz + offz[k]
-                    base_shift = 0.0
+                    ncz = cz + oz
                     if ncz >= nz:
                         continue
+                    base_shift = 0.0
                     if ncx < 0 or ncx >= nx:
                         if not wrap:
                             continue
@@ -176,23 +163,47 @@ def build_pairs(pf, n, skin, periodic, xmin, xmax, x0, z0, wx, wz, nx, nz, wrap,
                             ncx -= nx
                             base_shift = length
                     nc = ncz * nx + ncx
-                    for b in range(cell_start[nc], cell_start[nc + 1]):
-                        q = order[b]
-                        dx = x[q] - xp
+                    first = a + 1 if k == 0 else cell_start[nc]
+                    for b in range(first, cell_start[nc + 1]):
+                        dx = xs[b] - xp
                         shift = base_shift
-                        if periodic and not wrap:
+                        if minimum_image:
                             shift = -length * np.round(dx / length)
                         dx += shift
-                        dz = z[q] - zp
-                        cut = rp + r[q]
+                        dz = zs[b] - zp
+                        cut = rp + rs[b]
                         if dx * dx + dz * dz < cut * cut:
-                            if npairs == pi.shape[0]:
-                                pi, pj, ps = _grow_pairs(pi, pj, ps, npairs + 1)
-                            pi[npairs] = p
-                            pj[npairs] = q
-                            ps[npairs] = shift
+                            if npairs < cap:
+                                pij[PI, npairs] = order[a]
+                                pij[PJ, npairs] = order[b]
+                                pp[PS, npairs] = shift
                             npairs += 1
-    return npairs, pi, pj, ps
+    return npairs
+
+
+@njit(cache=True)
+def build_pairs(pf, n, skin, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch):
+    """Half-stencil candidate pairs closer than r_p + r_q + skin.
+
+    Writes (p, q) into ``pij[PI], pij[PJ]`` and the periodic shift into ``pp[PS]``; returns
+    (n_pairs, pij, pp, ptouch), the arrays reallocated when they were too small.
+    """
+    xs = np.empty(n)
+    zs = np.empty(n)
+    rs = np.empty(n)
+    for a in range(n):
+        p = order[a]
+        xs[a] = pf[X, p]
+        zs[a] = pf[Z, p]
+        rs[a] = pf[R, p]
+    length = xmax - xmin
+    minimum_image = periodic and not wrap
+    args = (xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start)
+    npairs = _scan_pairs(*args, pij, pp)
+    if npairs > pij.shape[1]:
+        pij, pp, ptouch = grow_pairs(pij, pp, ptouch, npairs + npairs // 4)
+        _scan_pairs(*args, pij, pp)
+    return npairs, pij, pp, ptouch
 
 
 @njit(cache=True)

@@ -107,12 +107,15 @@ class Simulation:
         self._skey = np.full((n, INITIAL_SLOTS), L.EMPTY, dtype=np.int64)
         self._sft = np.zeros((n, INITIAL_SLOTS))
         self._sfn = np.zeros((n, INITIAL_SLOTS))
-        self._sstamp = np.full((n, INITIAL_SLOTS), -1, dtype=np.int64)
         self._scount = np.zeros(n, dtype=np.int64)
         cap = max(INITIAL_PAIRS_PER_GRAIN * n, 16)
-        self._pi = np.zeros(cap, dtype=np.int64)
-        self._pj = np.zeros(cap, dtype=np.int64)
-        self._ps = np.zeros(cap)
+        self._pij = np.zeros((2, cap), dtype=np.int64)
+        self._pp = np.zeros((L.PAIR_FIELDS, cap))
+        self._ptouch = np.zeros(cap, dtype=np.int8)
+        n_walls = len(self.walls)
+        self._wft = np.zeros((n, n_walls))
+        self._wfn = np.zeros((n, n_walls))
+        self._wtouch = np.zeros((n, n_walls), dtype=np.int8)
         self._worst = 0.0
         # leapfrog state: v_{-1/2} = v_0 − a_0 dt/2 with no contact force yet
         self._set_velocities(np.arange(n), vel, spin)
@@ -257,10 +260,10 @@ class Simulation:
         status_f = np.zeros(1)
         out = advance(
             self._pf, self._pid, self._pf.shape[1], self._walls, self._par, self._meta,
-            self._skey, self._sft, self._sfn, self._sstamp, self._scount,
-            self._pi, self._pj, self._ps, int(n_steps), status, status_f,
+            self._pij, self._pp, self._ptouch, self._skey, self._sft, self._sfn, self._scount,
+            self._wft, self._wfn, self._wtouch, int(n_steps), status, status_f,
         )  # fmt: skip
-        self._skey, self._sft, self._sfn, self._sstamp, self._pi, self._pj, self._ps, self._worst = out
+        self._pij, self._pp, self._ptouch, self._skey, self._sft, self._sfn, self._worst = out
         if status[L.S_CODE] != L.OK:
             self._raise_blowup(status, status_f)
 
@@ -349,7 +352,7 @@ class Simulation:
         """The contacts of the last force evaluation (see :class:`Contacts`)."""
         out = contact_table(
             self._pf, self._pid, self._pf.shape[1], self._walls, self._par,
-            self._skey, self._sft, self._sfn, self._sstamp, self._scount, self._rows(), self._meta[L.M_STEP],
+            self._pij, self._pp, self._ptouch, self._meta[L.M_NPAIRS], self._wft, self._wfn, self._wtouch,
         )  # fmt: skip
         return Contacts(*out)
 
@@ -390,11 +393,14 @@ class Simulation:
 
     def _clear_history(self, ids: np.ndarray):
         rows = self._rows()[ids]
-        self._scount[rows] = 0
-        self._skey[rows] = L.EMPTY
-        self._sstamp[rows] = -1
-        # slots elsewhere that point at these grains: freed at the next step, never reported
-        self._sstamp[np.isin(self._skey, ids)] = -1
+        self._wtouch[rows] = 0
+        self._wft[rows] = 0.0
+        self._wfn[rows] = 0.0
+        npairs = self._meta[L.M_NPAIRS]
+        gone = np.isin(self._pij[:, :npairs], rows).any(axis=0)
+        self._ptouch[:npairs][gone] = 0
+        self._pp[L.PFT, :npairs][gone] = 0.0
+        self._pp[L.PFN, :npairs][gone] = 0.0
 
     def teleport(self, ids, positions, velocities=0.0, spins=0.0) -> None:
         """Put grains ``ids`` elsewhere, with new velocities and spins; their history is cleared."""
@@ -437,17 +443,22 @@ class Simulation:
             self._pid = self._pid[:n].copy()
             raise
         width = self._skey.shape[1]
+        n_walls = len(self.walls)
         self._skey = np.concatenate((self._skey, np.full((k, width), L.EMPTY, dtype=np.int64)))
         self._sft = np.concatenate((self._sft, np.zeros((k, width))))
         self._sfn = np.concatenate((self._sfn, np.zeros((k, width))))
-        self._sstamp = np.concatenate((self._sstamp, np.full((k, width), -1, dtype=np.int64)))
         self._scount = np.concatenate((self._scount, np.zeros(k, dtype=np.int64)))
+        self._wft = np.concatenate((self._wft, np.zeros((k, n_walls))))
+        self._wfn = np.concatenate((self._wfn, np.zeros((k, n_walls))))
+        self._wtouch = np.concatenate((self._wtouch, np.zeros((k, n_walls), dtype=np.int8)))
         self._set_velocities(rows, vel, np.zeros(k))
         self._meta[L.M_REBUILD] = 1
         return np.arange(n, n + k, dtype=np.int64)
 
     # ------------------------------------------------------------------ state
-    _STATE_ARRAYS = ("_pf", "_pid", "_meta", "_skey", "_sft", "_sfn", "_sstamp", "_scount", "_pi", "_pj", "_ps")
+    _STATE_ARRAYS = (
+        "_pf", "_pid", "_meta", "_pij", "_pp", "_ptouch", "_skey", "_sft", "_sfn", "_scount", "_wft", "_wfn", "_wtouch",
+    )  # fmt: skip
 
     def get_state(self) -> dict:
         """Copies of everything needed to resume bit-identically (with the same law, walls, dt...)."""
@@ -474,5 +485,7 @@ class Simulation:
         for name in cls._STATE_ARRAYS:
             setattr(sim, name, np.array(state[name.lstrip("_")], copy=True))
         sim._worst = float(state["worst"])
+        if sim._wft.shape[1] != len(sim.walls):
+            raise InputError(f"the state has {sim._wft.shape[1]} walls; {len(sim.walls)} were given")
         sim._check_scale()
         return sim
