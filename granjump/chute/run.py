@@ -39,7 +39,7 @@ from granjump.provenance import atomic_output, provenance_attrs
 LOG = logging.getLogger("granjump.chute")
 
 #: Version of the checkpoint's layout; a checkpoint of another version is not resumed.
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 def engine_walls(specs: list[WallSpec], friction: float) -> list[Wall]:
@@ -98,6 +98,7 @@ class JumpRun:
         self.measure_samples = 0
         self.planned_samples = 0
         self.contact_steps = 0.0
+        self.engine_wall_s = 0.0      # wall time inside the engine's steps (a cost, not physics)
 
     # --- construction of the engine ---------------------------------------------------------
 
@@ -131,8 +132,11 @@ class JumpRun:
         sim.set_wall(GATE_WALL, point=(g.x_gate, target_opening))
         try:
             for steps in self.chunks(measuring):
+                started = wallclock.perf_counter()
                 sim.run(steps)
-                overlap_max = max(overlap_max, sim.overlap_stats()[0])
+                self.engine_wall_s += wallclock.perf_counter() - started
+                worst, overlap_p99 = sim.overlap_stats()
+                overlap_max = max(overlap_max, worst)
                 if measuring:
                     self._sample_fields()
         except SimulationError as err:
@@ -176,7 +180,7 @@ class JumpRun:
             outflow=self.gate.state.outflow, outflow_raw=outflow_raw,
             holdup_mass=holdup, holdup_setpoint=self.gate.state.setpoint if self.gate.state.is_open else math.nan,
             toe_position=reading.position, incoming_depth=reading.incoming_depth,
-            kinetic_energy=sim.kinetic_energy(), overlap_max=overlap_max, overlap_p99=sim.overlap_stats()[1],
+            kinetic_energy=sim.kinetic_energy(), overlap_max=overlap_max, overlap_p99=overlap_p99,
             n_contacts=sim.contact_count(), n_particles=sim.n_particles,
             n_recycled=refill.recycled_ids.size, n_created=refill.new_radii.size, recycle_waiting=refill.waiting,
             reservoir_grains=int(np.count_nonzero(self.x_before < 0.0)),
@@ -257,7 +261,7 @@ class JumpRun:
             "fields": None if self.fields is None else self.fields.get_state(),
             "snapshots": self.snapshots, "snapshot_times": self.snapshot_times,
             "measure_samples": self.measure_samples, "planned_samples": self.planned_samples,
-            "contact_steps": self.contact_steps,
+            "contact_steps": self.contact_steps, "engine_wall_s": self.engine_wall_s,
         }
 
     def restore(self, state: dict) -> None:
@@ -275,7 +279,7 @@ class JumpRun:
         self.snapshots = [np.array(a) for a in state["snapshots"]]
         self.snapshot_times = list(state["snapshot_times"])
         self.measure_samples, self.planned_samples = state["measure_samples"], state["planned_samples"]
-        self.contact_steps = state["contact_steps"]
+        self.contact_steps, self.engine_wall_s = state["contact_steps"], state["engine_wall_s"]
 
 
 # --- the whole run, from empty (or a checkpoint) to sim.nc ----------------------------------------
@@ -354,6 +358,8 @@ def outcome_attributes(run: JumpRun, status: str, reason: str, figures: dict, no
         "particle_steps_per_s": particle_steps / wall_time if wall_time > 0 else math.nan,
         "contact_steps_per_s": run.contact_steps / wall_time if wall_time > 0 else math.nan,
         "rebuild_count": run.sim.rebuild_count,
+        "engine_wall_s": run.engine_wall_s,
+        "engine_fraction": run.engine_wall_s / wall_time if wall_time > 0 else math.nan,
     }
     for name in PHASE_NAMES:
         attrs[f"{name}_start_s"] = _finite_or_nan(st.phase_starts.get(name, math.nan))

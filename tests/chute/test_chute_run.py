@@ -42,7 +42,8 @@ CONTRACT_ATTRIBUTES = (
     "particle_steps_per_s contact_steps_per_s field_dx_m field_dz_m field_samples coarse_graining surface_cell_m "
     "Conventions git_revision").split()
 #: attributes that differ between two runs of the same command (wall-clock costs, the source tree)
-WALL_CLOCK = {"wall_time_s", "particle_steps_per_s", "contact_steps_per_s", "git_revision", "checkpoint_every_s"}
+WALL_CLOCK = {"wall_time_s", "particle_steps_per_s", "contact_steps_per_s", "git_revision", "checkpoint_every_s",
+              "engine_wall_s", "engine_fraction"}
 
 
 @pytest.fixture(scope="module")
