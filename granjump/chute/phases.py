@@ -1,9 +1,11 @@
 """The run's phases, fill → open → settle → measure, and the steady-state criteria.
 
 - **fill** (0): the gate is closed; grains are created in the reservoir while it holds fewer
-  than its target; the deposit against the gate grows upstream. When its toe has climbed to
-  ``toe_target_fraction`` of the incline, the gate opens to H/2 and the hold-up at that
-  moment becomes the controller's set-point.
+  than its target; the deposit against the gate (laid there at the start, see
+  ``recycling.incline_prefill``) is fed by the flow and grows upstream. When the flow covers
+  the bed up to it (incoming depth of at least ``open_incoming_over_d`` grains) and its toe
+  stands at or upstream of ``toe_target_fraction`` of the incline, the gate opens to H/2
+  and the hold-up at that moment becomes the controller's set-point.
 - **open** (1): the servo runs, with the outer loop trimming the set-point to place the toe,
   for ``open_flow_throughs`` flow-through times (the transient of the opening).
 - **settle** (2): the same, until the last ``steady_window_flow_throughs`` flow-through times
@@ -52,6 +54,7 @@ class Observation:
     inflow: float            # filtered Q_in, kg/s
     holdup: float            # kg
     toe_position: float      # m, NaN if undetected
+    incoming_depth: float    # m, the toe detector's incoming depth (0 while the bed is bare)
 
 
 @dataclass
@@ -165,9 +168,10 @@ class PhaseMachine:
     """Decides the phase from each period's observation; the runner acts on its answers."""
 
     def __init__(self, settings: SceneSettings, incline_length: float, flux_floor: float, period_s: float,
-                 state: PhaseState | None = None):
+                 d: float, state: PhaseState | None = None):
         self.settings = settings
         self.incline_length = incline_length
+        self.d = d
         self.flux_floor = flux_floor
         self.period_s = period_s
         self.state = state if state is not None else PhaseState(phase_starts={"fill": 0.0})
@@ -238,7 +242,8 @@ class PhaseMachine:
         opened = False
         if st.phase == FILL:
             x_target = s.toe_target_fraction * self.incline_length
-            if np.isfinite(obs.toe_position) and obs.toe_position <= x_target:
+            fed = obs.incoming_depth >= s.open_incoming_over_d * self.d   # the flow covers the bed up to the deposit
+            if fed and np.isfinite(obs.toe_position) and obs.toe_position <= x_target:
                 self._enter(OPEN, obs.time, obs)
                 opened = True
             elif obs.time >= s.fill_max_s:

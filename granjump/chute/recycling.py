@@ -101,9 +101,32 @@ def plan_refill(positions: np.ndarray, geometry: SceneGeometry, settings: SceneS
         if wanted > 0:
             chosen = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[:wanted]
             new_positions = slots[chosen]
-            p = settings.polydispersity
-            new_radii = 0.5 * geometry.d * rng.uniform(1.0 - p, 1.0 + p, size=chosen.size)
+            new_radii = grain_radii(chosen.size, geometry, settings, rng)
     return Refill(moved, slots[used], new_positions, new_radii, int(ids.size - n_moved))
+
+
+def incline_prefill(geometry: SceneGeometry, settings: SceneSettings) -> np.ndarray:
+    """Centres of the deposit laid at rest against the closed gate at the start (``prefill_height_over_H``).
+
+    A square lattice of slot spacing from the toe's target position to the gate, up to
+    ``prefill_height_over_H`` · H. Without it the first grains of the fill phase, a dilute
+    front that has accelerated down the whole incline, strike the bare gate (at 30°, about
+    6 m/s: an overlap over half a radius); with it they meet a deposit at the target, where
+    the steady jump's toe will stand.
+    """
+    s = geometry.slot_spacing
+    height = settings.prefill_height_over_H * geometry.H
+    x_start = settings.toe_target_fraction * geometry.incline_length
+    x = np.arange(x_start + 0.5 * s, geometry.x_gate - 0.5 * s, s)
+    z = np.arange(0.5 * s, height - 0.5 * s, s)
+    zz, xx = np.meshgrid(z, x, indexing="ij")
+    return np.column_stack([xx.ravel(), zz.ravel()])
+
+
+def grain_radii(count: int, geometry: SceneGeometry, settings: SceneSettings, rng: np.random.Generator) -> np.ndarray:
+    """Radii of new grains: diameters uniform in d (1 ± polydispersity)."""
+    p = settings.polydispersity
+    return 0.5 * geometry.d * rng.uniform(1.0 - p, 1.0 + p, size=count)
 
 
 def net_crossing_mass(x_before: np.ndarray, x_after: np.ndarray, masses: np.ndarray, x_line: float) -> float:

@@ -26,7 +26,8 @@ from granjump.chute.geometry import BED_WALL, GATE_WALL, SceneGeometry, WallSpec
 from granjump.chute.phases import (MEASURE, MEASURED, PHASE_NAMES, Observation, PhaseMachine, PhaseState,
                                    final_status, flux_nonuniformity, steady_figures, failed_criteria)
 from granjump.chute.progress import Progress
-from granjump.chute.recycling import holdup_mass, net_crossing_mass, plan_refill, reservoir_target, slot_lattice
+from granjump.chute.recycling import (grain_radii, holdup_mass, incline_prefill, net_crossing_mass, plan_refill,
+                                      reservoir_target, slot_lattice)
 from granjump.chute.sampling import TimeSeries, snapshot_due
 from granjump.chute.settings import RunParameters, SceneSettings, time_step
 from granjump.chute.toe import ToeTracker
@@ -39,7 +40,7 @@ from granjump.provenance import atomic_output, provenance_attrs
 LOG = logging.getLogger("granjump.chute")
 
 #: Version of the checkpoint's layout; a checkpoint of another version is not resumed.
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = 3
 
 
 def engine_walls(specs: list[WallSpec], friction: float) -> list[Wall]:
@@ -88,7 +89,7 @@ class JumpRun:
         self.rng = np.random.default_rng(params.seed)
         self.sim: Simulation | None = None
         self.gate = GateController(settings, g.H, params.d_m, g.incline_length, self.period_s, self.grain_mass)
-        self.phases = PhaseMachine(settings, g.incline_length, self.gate.flux_floor, self.period_s)
+        self.phases = PhaseMachine(settings, g.incline_length, self.gate.flux_floor, self.period_s, params.d_m)
         self.toe = ToeTracker(self.surface_x, g.x_gate, params.d_m, settings)
         self.series = TimeSeries()
         self.x_before = np.zeros(0)
@@ -106,9 +107,12 @@ class JumpRun:
         return engine_walls(self.geometry.walls(self.gate.state.opening), self.settings.bed_friction)
 
     def _first_grains(self) -> None:
-        """Create the first grains in the empty reservoir and the engine around them."""
+        """Create the first grains, in the reservoir and against the gate, and the engine around them."""
         refill = plan_refill(np.zeros((0, 2)), self.geometry, self.settings, self.slots, self.rng, create=True)
-        self.sim = Simulation(positions=refill.new_positions, radii=refill.new_radii, law=self.law,
+        deposit = incline_prefill(self.geometry, self.settings)
+        positions = np.vstack([refill.new_positions, deposit])
+        radii = np.concatenate([refill.new_radii, grain_radii(deposit.shape[0], self.geometry, self.settings, self.rng)])
+        self.sim = Simulation(positions=positions, radii=radii, law=self.law,
                               walls=self._walls(), gravity=self.gravity, dt=self.dt, options=self.options)
         self.x_before = self.sim.positions[:, 0]
 
@@ -155,7 +159,7 @@ class JumpRun:
         reading = self.toe.update(surface)
 
         obs = Observation(time=sim.time, inflow=self.gate.state.inflow, holdup=holdup,
-                          toe_position=reading.position)
+                          toe_position=reading.position, incoming_depth=reading.incoming_depth)
         phase_before = self.phases.phase
         opened = self.phases.advance(obs, self._window_is_steady)
         if opened:

@@ -73,6 +73,7 @@ class SceneSettings:
     tail_length_m: float = 1.0
     recycle_offset_m: float = 0.3
     slot_spacing_factor: float = 1.05
+    prefill_height_over_H: float = 1.5
 
     # --- the gate's servo (gate.py has the law) ---
     control_period_steps: int = 150
@@ -84,6 +85,7 @@ class SceneSettings:
     gate_max_over_H: float = 2.0
     gate_open_over_H: float = 0.5
     toe_target_fraction: float = 0.45
+    open_incoming_over_d: float = 1.0
     setpoint_time_s: float = 8.0
     setpoint_deadband_over_d: float = 2.0
     setpoint_min_fraction: float = 0.5
@@ -143,6 +145,7 @@ class SceneSettings:
 _FRACTIONS = ("polydispersity", "reservoir_fill_fraction", "fill_area_fraction", "toe_target_fraction",
               "toe_rise_fraction", "toe_min_fraction", "toe_detected_min_fraction", "flow_stop_fraction", "steady_flux_tolerance",
               "steady_holdup_tolerance", "steady_uniformity_tolerance", "setpoint_min_fraction")
+_NON_NEGATIVE = ("setpoint_deadband_over_d", "prefill_height_over_H")
 _INTEGERS = ("control_period_steps", "control_substeps", "toe_smoothing_cells", "field_sample_steps",
              "surface_snapshots")
 
@@ -165,7 +168,10 @@ def validate_settings(settings: SceneSettings) -> SceneSettings:
             open_top = f.name == "polydispersity"  # grains of zero size are not grains
             if not (0.0 <= value < 1.0 if open_top else 0.0 <= value <= 1.0):
                 raise InputError(f"scene.{f.name} = {value!r} must lie in [0, 1{')' if open_top else ']'}")
-        elif value <= 0 and f.name != "setpoint_deadband_over_d":
+        elif f.name in _NON_NEGATIVE:
+            if value < 0:
+                raise InputError(f"scene.{f.name} = {value!r} must be >= 0")
+        elif value <= 0:
             raise InputError(f"scene.{f.name} = {value!r} must be positive")
     if settings.control_period_steps % settings.control_substeps:
         raise InputError(f"scene.control_substeps = {settings.control_substeps} must divide "

@@ -77,9 +77,9 @@ def run_machine(machine, observations, steady=lambda t0: True):
 
 
 def test_phases_fill_open_settle_measure_in_order():
-    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD)
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD, d=D)
     toe = lambda t: 5.0 - t  # the deposit climbs at 1 m/s
-    observations = [Observation(time=PERIOD * k, inflow=30.0, holdup=300.0, toe_position=toe(PERIOD * k))
+    observations = [Observation(time=PERIOD * k, inflow=30.0, holdup=300.0, toe_position=toe(PERIOD * k), incoming_depth=0.2)
                     for k in range(1, 3000)]
     seen = []
     for obs in observations:
@@ -93,14 +93,22 @@ def test_phases_fill_open_settle_measure_in_order():
 
 
 def test_flow_stopped_and_max_time_end_the_run():
-    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD)
-    obs = [Observation(PERIOD * k, 30.0 if k < 100 else 0.0, 300.0, math.nan) for k in range(1, 400)]
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD, d=D)
+    obs = [Observation(PERIOD * k, 30.0 if k < 100 else 0.0, 300.0, math.nan, 0.2) for k in range(1, 400)]
     run_machine(machine, obs)
     assert machine.state.status == "flow_stopped"
-    machine = PhaseMachine(SETTINGS.replace(fill_max_s=5.0, max_time_s=5.0), L, flux_floor=1.0, period_s=PERIOD)
-    run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, math.nan) for k in range(1, 400)])
+    machine = PhaseMachine(SETTINGS.replace(fill_max_s=5.0, max_time_s=5.0), L, flux_floor=1.0, period_s=PERIOD, d=D)
+    run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, math.nan, 0.2) for k in range(1, 400)])
     assert machine.state.status == "no_jump"
-    machine = PhaseMachine(SETTINGS.replace(fill_max_s=30.0, max_time_s=30.0), L, flux_floor=1.0, period_s=PERIOD)
-    run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, 2.0) for k in range(1, 1000)],
+    machine = PhaseMachine(SETTINGS.replace(fill_max_s=30.0, max_time_s=30.0), L, flux_floor=1.0, period_s=PERIOD, d=D)
+    run_machine(machine, [Observation(PERIOD * k, 30.0, 300.0, 2.0, 0.2) for k in range(1, 1000)],
                 steady=lambda t0: False)
     assert machine.state.status == "not_steady" and "max_time_s" in machine.state.reason
+
+
+def test_gate_waits_for_the_flow_to_reach_the_laid_deposit():
+    machine = PhaseMachine(SETTINGS, L, flux_floor=1.0, period_s=PERIOD, d=D)
+    bare = Observation(PERIOD, 30.0, 300.0, toe_position=2.0, incoming_depth=0.0)
+    assert machine.advance(bare, lambda t0: True) is False and machine.phase == FILL
+    fed = Observation(2 * PERIOD, 30.0, 300.0, toe_position=2.0, incoming_depth=0.15)
+    assert machine.advance(fed, lambda t0: True) is True and machine.phase == OPEN
