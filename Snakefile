@@ -51,6 +51,7 @@ wildcard_constraints:
 
 report: "workflow/report/workflow.rst"
 
+include: "workflow/rules/common.smk"
 include: "workflow/rules/runs.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/figures.smk"

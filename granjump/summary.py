@@ -140,13 +140,14 @@ def points(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]]) -> pd.DataF
     grouped = good.groupby("design_point", sort=False)[numeric]
     mean, sd = grouped.mean(), grouped.std(ddof=1)
     first = table.drop_duplicates("design_point").set_index("design_point")
-    result = first[[*PARAMETERS, "sweeps"]].copy()
-    result["n_runs"] = table.groupby("design_point", sort=False).size()
-    result["n_seeds"] = good.groupby("design_point", sort=False).size().reindex(result.index).fillna(0).astype(int)
-    for name in numeric:
-        result[name] = mean[name].reindex(result.index)
-        result[f"{name}_sd"] = sd[name].reindex(result.index)
-    return result.reset_index()
+    counts = pd.DataFrame({
+        "n_runs": table.groupby("design_point", sort=False).size(),
+        "n_seeds": good.groupby("design_point", sort=False).size().reindex(first.index).fillna(0).astype(int),
+    })
+    spread = pd.concat({**{name: mean[name] for name in numeric}, **{f"{name}_sd": sd[name] for name in numeric}}, axis=1)
+    ordered = [column for name in numeric for column in (name, f"{name}_sd")]
+    result = pd.concat([first[[*PARAMETERS, "sweeps"]], counts, spread.reindex(first.index)[ordered]], axis=1).copy()
+    return result.rename_axis("design_point").reset_index()
 
 
 def _csv_columns(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]]) -> dict[str, str]:

@@ -105,9 +105,19 @@ def _varying_only(points: pd.DataFrame, parameter: str, also_free: tuple[str, ..
 
 
 def profiles_figure(jump: xr.Dataset) -> Figure:
-    """Fig. 3: velocity profiles before and after the jump, with their Bagnold fits."""
+    """Fig. 3: velocity profiles before and after the jump, with their Bagnold fits.
+
+    A run whose analysis has no profiles gives a figure that says so, and why.
+    """
     figure = Figure(figsize=(6.0, 4.5))
     ax = figure.add_subplot()
+    if "profile_z" not in jump:
+        attrs = jump.attrs
+        ax.text(0.5, 0.5, f"run {attrs.get('run_id', '?')}: no velocity profiles\n"
+                f"simulation: {attrs.get('status', '?')}; analysis: {attrs.get('analysis_status', '?')}\n"
+                f"{attrs.get('analysis_reason', '')}", ha="center", va="center", wrap=True, transform=ax.transAxes)
+        ax.set_axis_off()
+        return figure
     z = jump["profile_z"].values
     for side, colour, label in (("before", "tab:blue", "before the jump"), ("after", "tab:green", "after the jump")):
         ax.plot(jump[f"profile_u_{side}"].values, z, "D", color=colour, markersize=4, label=f"DEM, {label}")
@@ -205,15 +215,15 @@ def phase_diagram_figure(points: pd.DataFrame, runs: Mapping[str, tuple[xr.Datas
     figure = Figure(figsize=(10.0, 7.5))
     ax = figure.add_subplot()
     plane = _varying_only(points, "zeta_deg", also_free=("H_m", "d_m"))
-    plane = plane.assign(H_over_d=plane["H_m"] / plane["d_m"])
-    ax.scatter(plane["H_over_d"], plane["zeta_deg"], s=4, color="grey", zorder=0)
+    h_over_d = plane["H_m"] / plane["d_m"]
+    ax.scatter(h_over_d, plane["zeta_deg"], s=4, color="grey", zorder=0)
     ax.set_xscale("log")
     ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(r"opening over grain size $H/d$ (–, log scale)")
     ax.set_ylabel(PARAMETER_LABELS["zeta_deg"])
     if len(plane):
-        low, high = plane["H_over_d"].min(), plane["H_over_d"].max()
+        low, high = h_over_d.min(), h_over_d.max()
         log_span = max(math.log(high / low), 1.0)
         margin = math.exp(log_span * INSET_WIDTH_FRACTION)
         ax.set_xlim(low / margin, high * margin)
@@ -222,11 +232,11 @@ def phase_diagram_figure(points: pd.DataFrame, runs: Mapping[str, tuple[xr.Datas
                     plane["zeta_deg"].max() + y_span * INSET_HEIGHT_FRACTION)
     to_axes = ax.transData + ax.transAxes.inverted()
     drawn = 0
-    for point in plane.itertuples():
+    for point, ratio in zip(plane.itertuples(), h_over_d):
         if point.design_point not in runs or not np.isfinite(getattr(point, "x_start_m", np.nan)):
             continue
         sim, jump = runs[point.design_point]
-        x_centre, y_centre = to_axes.transform((point.H_over_d, point.zeta_deg))
+        x_centre, y_centre = to_axes.transform((ratio, point.zeta_deg))
         inset = ax.inset_axes([x_centre - INSET_WIDTH_FRACTION / 2, y_centre - INSET_HEIGHT_FRACTION / 2,
                                INSET_WIDTH_FRACTION, INSET_HEIGHT_FRACTION])
         _draw_jump(inset, sim, jump)

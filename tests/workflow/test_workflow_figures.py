@@ -99,3 +99,13 @@ def test_steepness_marks_recirculation_filled(study):
               and line.get_markerfacecolor() != "none"
               and len(line.get_xdata())]
     assert len(filled) == 1 and list(filled[0].get_xdata()) == [20.0]
+
+
+def test_profiles_of_a_failed_run_say_why(tmp_path):
+    import xarray as xr
+
+    failed = xr.Dataset(attrs={"run_id": "zeta20_H0.5_d4_mu0.5_e0.5", "status": "blow_up", "analysis_status": "failed",
+                               "analysis_reason": "sim.nc has no measuring phase"})
+    figure = study_figures.profiles_figure(failed)
+    text = figure.axes[0].texts[0].get_text()
+    assert "blow_up" in text and "no measuring phase" in text

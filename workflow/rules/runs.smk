@@ -10,6 +10,7 @@ rule simulate:
         f"{LOGS}/simulate/{{run}}.log",
     params:
         seed=lambda wildcards: RUNS[wildcards.run]["seed"],
+        config_file=CONFIG_FILE,
         preset=f"--preset {PRESET}" if PRESET else "",
         scene=SCENE,  # not in the command (simulate reads the config file), but a change reruns
     threads: 1
@@ -19,7 +20,7 @@ rule simulate:
     priority: lambda wildcards: PRIORITY[wildcards.run]
     shell:
         "NUMBA_NUM_THREADS={threads} {PYTHON:q} -m granjump simulate --run-id {wildcards.run}"
-        " --config {CONFIG_FILE:q} {params.preset} --seed {params.seed} -o {output:q} > {log:q} 2>&1"
+        " --config {params.config_file:q} {params.preset} --seed {params.seed} -o {output:q} > {log:q} 2>&1"
 
 
 rule analyse:

@@ -1,0 +1,24 @@
+# What the figure rules share: which run Fig. 3 draws, the laboratory points, the figure list.
+from granjump.design import run_id as _run_id
+from granjump.plots.cli import read_lab_points
+
+PROFILES_RUN = _run_id({**config["defaults"], **config["figures"]["profiles_case"]})
+LAB_POINTS = config["figures"]["lab_points"]
+N_LAB_POINTS = len(read_lab_points(LAB_POINTS))  # the caption says how many
+
+SUMMARY_FIGURES = {
+    "fig4a_beta": ("beta", "Fig. 4a: Boussinesq coefficients"),
+    "fig4b_earth_pressure": ("earth-pressure", "Fig. 4b: earth pressure coefficients"),
+    "fig7_steepness": ("steepness", "Fig. 7: steepness"),
+    "compressibility": ("compressibility", "Sec. 3.2: compressibility"),
+}
+
+FIGURES = [f"{RESULTS}/figures/{name}.png" for name in
+           ("fig5_depth_ratio", "fig6_phase_diagram", *SUMMARY_FIGURES)]
+FIGURES += [f"{RESULTS}/figures/fig3_profiles.png"] if PROFILES_RUN in RUNS else []
+
+
+def figure_report(name, label):
+    """A figure's PNG, flagged for the report with its caption workflow/report/<name>.rst."""
+    return report(f"{RESULTS}/figures/{name}.png", caption=f"../report/{name}.rst", category="Figures",
+                  labels={"figure": label})
