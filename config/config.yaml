@@ -78,8 +78,8 @@ resources:
   particle_steps_per_s: 5.0e+6     # one core's throughput in particle-steps/s (granjump simulate, default run, here)
   runtime_safety_factor: 2.0       # margin on the estimated wall time
   runtime_min_minutes: 5           # floor of a run's runtime request, minutes
-  mem_mb_base: 500                 # interpreter, Numba, NetCDF, MB
-  mem_mb_per_particle: 0.01        # sampling buffers and fields, MB per grain
+  mem_mb_base: 500                 # MB: interpreter, Numba, NetCDF (a 946-grain run peaked at 340 MB RSS)
+  mem_mb_per_particle: 0.01        # MB per grain: a margin for the particle arrays, not measured at large N
 
 # Figures.
 figures:
