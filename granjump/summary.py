@@ -3,10 +3,11 @@
 Writes three files:
 
 - ``summary.csv``: one row per run of the design: its parameters, the simulation's ``status``
-  and ``status_reason``, the analysis's ``analysis_status`` and ``analysis_reason``, and every
-  scalar variable of its jump.nc as a column ``<name>_<unit tag>`` (``h_star`` in m ->
-  ``h_star_m``; ``u_mean`` in m s-1 -> ``u_mean_m_per_s``; dimensionless -> ``beta``). A run
-  of the design without a jump.nc is listed with status ``missing``.
+  and ``status_reason``, the analysis's ``analysis_status``, ``analysis_reason`` and
+  ``analysis_warnings``, and every scalar variable of its jump.nc as a column
+  ``<name>_<unit tag>`` (``h_star`` in m -> ``h_star_m``; ``u_mean`` in m s-1 ->
+  ``u_mean_m_per_s``; dimensionless -> ``beta``). A run of the design without a jump.nc is
+  listed with status ``missing``.
 - ``summary_points.csv`` (``--points``): one row per design point, the mean over its seeds of
   each quantity (same column names) and the standard deviation over seeds as
   ``<name>_sd_<unit tag>``, over the runs that reached a steady state; ``n_seeds`` counts them.
@@ -30,8 +31,8 @@ from granjump.design import PARAMETERS
 from granjump.errors import InputError
 from granjump.provenance import atomic_output, provenance_attrs
 
-#: Text columns from the global attributes of jump.nc, in table order.
-STATUS_COLUMNS = ("status", "status_reason", "analysis_status", "analysis_reason")
+#: Text columns from the global attributes of jump.nc, in table order (empty where absent).
+STATUS_COLUMNS = ("status", "status_reason", "analysis_status", "analysis_reason", "analysis_warnings")
 
 #: Numeric global attributes of jump.nc (copied from sim.nc) carried into the table; their
 #: names already end in their unit tag.
@@ -120,7 +121,7 @@ def summarise(design: pd.DataFrame, jump_paths: Iterable[str | Path]) -> tuple[p
         row = rows.get(run["run_id"])
         if row is None:
             row = {"status": MISSING, "status_reason": f"no jump.nc for {run['run_id']}: see its logs",
-                   "analysis_status": MISSING, "analysis_reason": "not analysed"}
+                   "analysis_status": MISSING, "analysis_reason": "not analysed", "analysis_warnings": ""}
         records.append({**run, **{key: row.get(key, math.nan) for key in (*STATUS_COLUMNS, *ATTRIBUTE_COLUMNS)},
                         **{name: row.get(name, math.nan) for name in quantities}})
     table = pd.DataFrame.from_records(records)

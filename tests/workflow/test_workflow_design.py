@@ -16,7 +16,8 @@ DEFAULT = {"zeta_deg": 20.0, "H_m": 0.35, "d_m": 0.04, "mu": 0.5, "e": 0.5}
 
 
 @pytest.mark.parametrize("value, text", [(20.0, "20"), (22.5, "22.5"), (0.35, "0.35"), (1.0, "1"),
-                                         (0.05, "0.05"), (0.03 * 100, "3"), (0.0001, "0.0001")])
+                                         (0.05, "0.05"), (0.03 * 100, "3"), (0.0001, "0.0001"),
+                                         (0.00005, "0.00005")])
 def test_numbers_are_written_shortest_exact(value, text):
     assert format_number(value) == text
 
@@ -106,3 +107,9 @@ def test_design_cli_prints_the_table(capsys):
     assert lines[0] == "run_id,design_point,zeta_deg,H_m,d_m,mu,e,seed,sweeps"
     assert lines[1] == "zeta20_H0.35_d4_mu0.5_e0.5,zeta20_H0.35_d4_mu0.5_e0.5,20,0.35,0.04,0.5,0.5,1,default"
     assert len(lines) == 5
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf")])
+def test_an_id_number_must_be_finite_and_non_negative(bad):
+    with pytest.raises(InputError, match="finite non-negative"):
+        format_number(bad)
