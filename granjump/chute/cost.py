@@ -2,9 +2,11 @@
 
 N is the reservoir's target count plus the incline's expected load: an incoming layer of
 ``COST_INCOMING_OVER_H`` H over the toe's target distance and a deposit of
-``COST_DEPOSIT_OVER_H`` H from there to the gate, at the reservoir's packing (the factors are
-calibrated on the default run, see the README). Steps are those of the maximum simulated time,
-an upper bound: a run that measures its jump ends earlier.
+``COST_DEPOSIT_OVER_H`` H from there to the gate, at the reservoir's packing. The factors are
+calibrated on the default run (ζ = 20°, H = 0.35 m, d = 4 cm: 2951 grains, of which 789 are
+the reservoir's target; the deposit of the fill phase, higher than the flowing one, sets N).
+Steps are those of the maximum simulated time, an upper bound for a time limit: the default
+run measured its jump after 38.4 s of the 120 s allowed.
 """
 
 from __future__ import annotations
@@ -16,8 +18,8 @@ from granjump.chute.recycling import reservoir_target
 from granjump.chute.settings import RunParameters, scene_settings, time_step
 
 #: Mean depth of the incoming flow and of the deposit behind the jump, in units of H.
-COST_INCOMING_OVER_H = 0.5
-COST_DEPOSIT_OVER_H = 1.5
+COST_INCOMING_OVER_H = 0.6
+COST_DEPOSIT_OVER_H = 2.5
 
 
 def estimate_cost(params: dict, scene_overrides: dict | None = None) -> dict:

@@ -18,6 +18,13 @@ room for a jump at 20°: the flow leaving the reservoir needs about 2 m to thin)
 1.0 m wide and 1.8 m tall, a gate normal to the bed, a bed continuing 1 m past the gate and
 grains recycled 0.3 m past it. The reservoir grows with H (``max(floor, multiple · H)``)
 so that a wide exit stays fed, and so does the gate, so that the deposit never tops it.
+
+One change from the reference, measured here: the reservoir is 2.5 m tall (7 H), filled to
+half its height (1.25 m = 3.6 H above the bed). N is conserved once the gate is open, so the
+mass the incline gives back as its deposit settles from the static heap of the fill phase to
+the flowing one (about 50 kg at the default) returns to the reservoir; with the reference's
+1.8 m, filled to 80 %, that overfilled it and ~450 grains waited past the recycling line. The
+empty headroom costs nothing.
 """
 
 from __future__ import annotations
