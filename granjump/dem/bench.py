@@ -41,8 +41,10 @@ JITTER = 0.003
 SEED = 4711
 
 
-def chute_scene(n_particles: int, seed: int = SEED, options: EngineOptions = EngineOptions()) -> Simulation:
-    """The benchmark chute with ``n_particles`` grains (a multiple of 20)."""
+def chute_scene(
+    n_particles: int, seed: int = SEED, options: EngineOptions = EngineOptions(), slope_deg: float = SLOPE_DEG
+) -> Simulation:
+    """The benchmark chute with ``n_particles`` grains (a multiple of 20), tilted by ``slope_deg``."""
     if n_particles <= 0 or n_particles % LAYERS:
         raise InputError(f"--particles = {n_particles} must be a positive multiple of {LAYERS}")
     rng = np.random.default_rng(seed)
@@ -63,7 +65,7 @@ def chute_scene(n_particles: int, seed: int = SEED, options: EngineOptions = Eng
         friction=FRICTION,
         density=DENSITY,
     )
-    slope = math.radians(SLOPE_DEG)
+    slope = math.radians(slope_deg)
     return Simulation(
         positions=xz,
         radii=radii,

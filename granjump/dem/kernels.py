@@ -11,9 +11,9 @@ so the tangential increment k_s v_t dt uses the mid-step velocity. Velocities at
 read as v_n = v_{n−½} + a_n dt / 2. Cundall damping (an option) multiplies each component of
 a_n by 1 − λ sign(a_n v_n).
 
-Each step: (1) kick and drift, largest displacement since the last rebuild; (2) rebuild the
-pair list when a grain has moved more than skin/2 (or when asked): history into the owners'
-slots, x wrapped into the periodic box, cell binning, every ``resort_interval`` steps a
+Each step: (1) kick and drift, spread of the displacements since the last rebuild; (2) rebuild
+the pair list when some grain has moved more than skin/2 relative to a common shift (or when
+asked): history into the owners' slots, x wrapped into the periodic box, cell binning, every ``resort_interval`` steps a
 re-sort of the particle arrays into cell order, the new list, history back from the slots;
 (3) pair and wall forces, overlap check.
 """
@@ -159,49 +159,42 @@ def _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n):
 
 
 @njit(cache=True)
-def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max):
-    """Move history to slots, wrap, bin, maybe re-sort, build and orient the list, restore history."""
-    periodic = par[P_PERIODIC] != 0.0
-    xmin = par[P_XMIN]
-    xmax = par[P_XMAX]
-    skin_len = par[P_SKIN]
+def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
+    """Copy every touching pair's (partner id, F_t, F_n) into its owner's slots."""
+    npairs = meta[M_NPAIRS]
+    pi = pij[PI]
+    pj = pij[PJ]
+    for p in range(n):
+        scount[p] = 0
+    for k in range(npairs):
+        scount[pi[k]] += ptouch[k]
+    most = 0
+    for p in range(n):
+        most = max(most, scount[p])
+        scount[p] = 0
+    if most > skey.shape[1]:
+        skey, sft, sfn = _grow_slots(skey, sft, sfn, max(most, 2 * skey.shape[1]))
+    pft = pp[PFT]
+    pfn = pp[PFN]
+    for k in range(npairs):
+        if ptouch[k] == 0:
+            continue
+        a = pi[k]
+        c = scount[a]
+        skey[a, c] = pid[pj[k]]
+        sft[a, c] = pft[k]
+        sfn[a, c] = pfn[k]
+        scount[a] = c + 1
+    return skey, sft, sfn
+
+
+@njit(cache=True)
+def _orient_and_restore(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
+    """Orient each new pair from the smaller permanent id, set its c_n, take its history back."""
     zeta = par[P_ZETA]
     kn_nom = par[P_KN]
     young = par[P_YOUNG]
     radius_stiff = par[P_RADIUS_STIFF] != 0.0
-    # (a) the touching pairs' history into the owners' slots
-    for p in range(n):
-        scount[p] = 0
-    for k in range(meta[M_NPAIRS]):
-        if ptouch[k] == 0:
-            continue
-        a = pij[PI, k]
-        c = scount[a]
-        if c == skey.shape[1]:
-            skey, sft, sfn = _grow_slots(skey, sft, sfn, 2 * c)
-        skey[a, c] = pid[pij[PJ, k]]
-        sft[a, c] = pp[PFT, k]
-        sfn[a, c] = pp[PFN, k]
-        scount[a] = c + 1
-    # (b) wrap and bin, maybe re-sort
-    x = pf[X]
-    if periodic:
-        length = xmax - xmin
-        for p in range(n):
-            x[p] -= length * math.floor((x[p] - xmin) / length)
-    x0, z0, wx, wz, nx, nz, wrap = cell_grid(pf, n, 2.0 * r_max + skin_len, periodic, xmin, xmax)
-    cell_start = np.empty(nx * nz + 1, dtype=np.int64)
-    order = np.empty(n, dtype=np.int64)
-    bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order)
-    if meta[M_SINCE_SORT] >= meta[M_RESORT_INTERVAL]:
-        _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n)
-        for k in range(n):
-            order[k] = k
-        meta[M_SINCE_SORT] = 0
-    # (c) the new list, each pair oriented from the smaller permanent id, history restored
-    npairs, pij, pp, ptouch = build_pairs(
-        pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
-    )
     r = pf[R]
     m = pf[M]
     for k in range(npairs):
@@ -215,19 +208,50 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
         kn = pair_stiffness(kn_nom, young, r[a], r[b], radius_stiff)
         pp[PCN, k] = dashpot(zeta, m[a] * m[b] / (m[a] + m[b]), kn)
         key = pid[b]
-        ptouch[k] = 0
-        pp[PFT, k] = 0.0
-        pp[PFN, k] = 0.0
+        touch = 0
+        ft = 0.0
+        fn = 0.0
         for s in range(scount[a]):
             if skey[a, s] == key:
-                ptouch[k] = 1
-                pp[PFT, k] = sft[a, s]
-                pp[PFN, k] = sfn[a, s]
+                touch = 1
+                ft = sft[a, s]
+                fn = sfn[a, s]
                 break
+        ptouch[k] = touch
+        pp[PFT, k] = ft
+        pp[PFN, k] = fn
+
+
+@njit(cache=True)
+def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max):
+    """Move history to slots, wrap, bin, maybe re-sort, build and orient the list, restore history."""
+    periodic = par[P_PERIODIC] != 0.0
+    xmin = par[P_XMIN]
+    xmax = par[P_XMAX]
+    skin_len = par[P_SKIN]
+    skey, sft, sfn = _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount)
+    x = pf[X]
+    if periodic:
+        length = xmax - xmin
+        for p in range(n):
+            if x[p] < xmin or x[p] >= xmax:
+                x[p] -= length * math.floor((x[p] - xmin) / length)
+    x0, z0, wx, wz, nx, nz, wrap = cell_grid(pf, n, 2.0 * r_max + skin_len, periodic, xmin, xmax)
+    cell_start = np.empty(nx * nz + 1, dtype=np.int64)
+    order = np.empty(n, dtype=np.int64)
+    bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order)
+    if meta[M_SINCE_SORT] >= meta[M_RESORT_INTERVAL]:
+        _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n)
+        for k in range(n):
+            order[k] = k
+        meta[M_SINCE_SORT] = 0
+    npairs, pij, pp, ptouch = build_pairs(
+        pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
+    )
+    _orient_and_restore(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount)
     meta[M_NPAIRS] = npairs
-    for p in range(n):
-        pf[XREF, p] = pf[X, p]
-        pf[ZREF, p] = pf[Z, p]
+    pf[XREF, :n] = pf[X, :n]
+    pf[ZREF, :n] = pf[Z, :n]
     meta[M_REBUILDS] += 1
     meta[M_REBUILD] = 0
     return pij, pp, ptouch, skey, sft, sfn
@@ -237,7 +261,11 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
 def _kick_drift(pf, n, par):
     """Kick and drift every grain, zero the forces.
 
-    Returns (largest squared displacement since the last rebuild, first non-finite row or −1).
+    Returns (h², first non-finite row or −1), where h bounds every grain's displacement Δ_i since
+    the last rebuild relative to one common shift s (the mid-range of the Δ's):
+    |Δ_i − s|² ≤ h² = ((max Δx − min Δx)/2)² + ((max Δz − min Δz)/2)². A pair's distance
+    changes by at most |Δ_i − s| + |Δ_j − s|, so the list stays complete while h < skin/2,
+    and a flow that moves as a whole does not force rebuilds.
     """
     dt = par[P_DT]
     gx = par[P_GX]
@@ -258,7 +286,10 @@ def _kick_drift(pf, n, par):
     freew = pf[FREEW]
     xref = pf[XREF]
     zref = pf[ZREF]
-    maxd2 = 0.0
+    lo_x = math.inf
+    hi_x = -math.inf
+    lo_z = math.inf
+    hi_z = -math.inf
     bad = -1
     for p in range(n):
         ax = _damped(freex[p] * (fx[p] * invm[p] + gx), vx[p], dt, lam)
@@ -274,12 +305,15 @@ def _kick_drift(pf, n, par):
         tq[p] = 0.0
         ddx = x[p] - xref[p]
         ddz = z[p] - zref[p]
-        d2 = ddx * ddx + ddz * ddz
-        if d2 > maxd2:
-            maxd2 = d2
+        lo_x = min(lo_x, ddx)
+        hi_x = max(hi_x, ddx)
+        lo_z = min(lo_z, ddz)
+        hi_z = max(hi_z, ddz)
         if not (math.isfinite(x[p]) and math.isfinite(z[p])) and bad < 0:
             bad = p
-    return maxd2, bad
+    hx = 0.5 * (hi_x - lo_x)
+    hz = 0.5 * (hi_z - lo_z)
+    return hx * hx + hz * hz, bad
 
 
 @njit(cache=True, inline="always")
@@ -336,15 +370,16 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
             continue
         d = math.sqrt(d2)
         delta = rsum - d
-        ratio = delta / min(ra, rb)
-        if ratio > worst:
-            worst = ratio
-        if ratio > maxov or d == 0.0:
-            _report(status, status_f, BLOWUP_OVERLAP, a, pid[b], step, ratio)
+        rmin = min(ra, rb)
+        if delta > worst * rmin:
+            worst = delta / rmin
+        if delta > maxov * rmin or d == 0.0:
+            _report(status, status_f, BLOWUP_OVERLAP, a, pid[b], step, delta / rmin)
             if d == 0.0:
                 continue
-        nx = dx / d
-        nz = dz / d
+        inv_d = 1.0 / d
+        nx = dx * inv_d
+        nz = dz * inv_d
         la = ra - 0.5 * delta
         lb = rb - 0.5 * delta
         vn, vt = relative_velocity(vx[b] - vx[a], vz[b] - vz[a], nx, nz, la, w[a], lb, w[b])
@@ -441,13 +476,13 @@ def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scoun
     r_max = pf[R, :n].max()
     for _ in range(n_steps):
         step = meta[M_STEP] + 1
-        maxd2, bad = _kick_drift(pf, n, par)
+        spread2, bad = _kick_drift(pf, n, par)
         if bad >= 0:
             _report(status, status_f, BLOWUP_NAN, bad, EMPTY, step, 0.0)
             meta[M_STEP] = step
             break
         meta[M_SINCE_SORT] += 1
-        if meta[M_REBUILD] != 0 or maxd2 > half_skin2 or half_skin2 == 0.0:
+        if meta[M_REBUILD] != 0 or spread2 > half_skin2 or half_skin2 == 0.0:
             pij, pp, ptouch, skey, sft, sfn = _rebuild(
                 pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max
             )

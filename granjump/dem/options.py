@@ -51,7 +51,7 @@ class EngineOptions:
     cundall_coefficient: float = YADE_CUNDALL_DAMPING
     min_friction: bool = False
     max_overlap: float = 0.5
-    skin: float = 0.1
+    skin: float = 0.3
     resort_interval: int = 200
 
     def __post_init__(self):
