@@ -11,7 +11,7 @@ drifts ~3e-4 at t_c/50.
 
 import numpy as np
 
-from granjump.dem import ContactLaw, Simulation, Wall
+from granjump.dem import ContactLaw, EngineOptions, Simulation, Wall
 
 N_SIDE = 16  # 256 grains
 R = 0.02
@@ -20,6 +20,7 @@ RMS_SPEED = 0.03  # m/s per component
 STEPS = 100_000
 DRIFT_LIMIT = 1.0e-4
 SEEDS = tuple(range(1, 9))
+SKIN = 0.1  # a thin skin: the list is rebuilt hundreds of times per run
 
 
 def drift(seed, steps_per_tc):
@@ -40,7 +41,8 @@ def drift(seed, steps_per_tc):
         Wall.segment(point=(side, 0.0), direction=(0.0, 1.0), length=side, friction=0.0),
     ]
     tc = Simulation(xz, r, law, walls=walls, gravity=(0.0, 0.0), dt=1e-5).collision_time
-    sim = Simulation(xz, r, law, walls=walls, gravity=(0.0, 0.0), dt=tc / steps_per_tc, velocities=vel)
+    sim = Simulation(xz, r, law, walls=walls, gravity=(0.0, 0.0), dt=tc / steps_per_tc, velocities=vel,
+                     options=EngineOptions(skin=SKIN))  # fmt: skip
     e0 = sim.kinetic_energy() + sim.elastic_energy()
     sim.run(STEPS)
     assert sim.rebuild_count > 100
