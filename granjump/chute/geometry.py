@@ -17,7 +17,9 @@ The defaults are the YADE reference's (SCENE-NOTES.md): an incline 6 m long (4 m
 room for a jump at 20°: the flow leaving the reservoir needs about 2 m to thin), a reservoir
 1.0 m wide and 1.8 m tall, a gate normal to the bed, a bed continuing 1 m past the gate and
 grains recycled 0.3 m past it. The reservoir grows with H (``max(floor, multiple · H)``)
-so that a wide exit stays fed, and so does the gate, so that the deposit never tops it.
+so that a wide exit stays fed, and so does the gate, so that the deposit never tops it: the
+gate is 3 m tall (at 30° the heap behind it stood 1.8 m high at the gate; the reference's
+heap at 40° reached its gate's top edge).
 
 One change from the reference, measured here: the reservoir is 2.5 m tall (7 H), filled to
 half its height (1.25 m = 3.6 H above the bed). N is conserved once the gate is open, so the

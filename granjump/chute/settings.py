@@ -68,7 +68,7 @@ class SceneSettings:
     reservoir_height_over_H: float = 7.0
     reservoir_fill_fraction: float = 0.5
     fill_area_fraction: float = 0.8
-    gate_height_min_m: float = 1.5
+    gate_height_min_m: float = 3.0
     gate_height_over_H: float = 3.0
     tail_length_m: float = 1.0
     recycle_offset_m: float = 0.3
