@@ -81,6 +81,12 @@ resources:
   mem_mb_base: 500                 # MB: interpreter, Numba, NetCDF (a 946-grain run peaked at 340 MB RSS)
   mem_mb_per_particle: 0.01        # MB per grain: a margin for the particle arrays, not measured at large N
 
+# The summary: which simulation outcomes (sim.nc `status`) count in the means over seeds
+# and in the figures. `thin_incoming` runs met every steady criterion, but their incoming
+# flow is thinner than scene.thin_incoming_grains grains, so its depth is less certain.
+summary:
+  usable_statuses: [steady, thin_incoming]
+
 # Figures.
 figures:
   profiles_case: {zeta_deg: 20.0, H_m: 0.50}   # Fig. 3: the opening sweep's H = 0.5 m run

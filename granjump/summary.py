@@ -10,7 +10,8 @@ Writes three files:
   listed with status ``missing``.
 - ``summary_points.csv`` (``--points``): one row per design point, the mean over its seeds of
   each quantity (same column names) and the standard deviation over seeds as
-  ``<name>_sd_<unit tag>``, over the runs that reached a steady state; ``n_seeds`` counts them.
+  ``<name>_sd_<unit tag>``, over the usable runs (``--usable-status``; by default those that
+  reached a steady state); ``n_seeds`` counts them.
 - ``summary.nc`` (``--netcdf``): both tables, on dimensions ``run`` and ``point``, each
   variable with ``units`` and ``long_name``.
 """
@@ -47,8 +48,9 @@ PARAMETER_META = {
     "e": ("1", "normal restitution coefficient"),
 }
 
-#: The simulation status of a run that reached its steady jump (docs/file-contracts.md).
-STEADY = "steady"
+#: Simulation statuses whose runs count in the means over seeds (and so in the figures) when
+#: the caller names none: the run reached its steady jump (docs/file-contracts.md).
+DEFAULT_USABLE_STATUSES = ("steady",)
 
 #: Analysis statuses whose numbers are kept in the means over seeds.
 USABLE_ANALYSIS = ("ok", "partial")
@@ -129,15 +131,16 @@ def summarise(design: pd.DataFrame, jump_paths: Iterable[str | Path]) -> tuple[p
     return table, {name: meta[name] for name in quantities}
 
 
-def usable(table: pd.DataFrame) -> pd.Series:
-    """Runs whose numbers count: steady simulation, analysis ok or partial."""
-    return (table["status"] == STEADY) & table["analysis_status"].isin(USABLE_ANALYSIS)
+def usable(table: pd.DataFrame, statuses: Iterable[str] = DEFAULT_USABLE_STATUSES) -> pd.Series:
+    """Runs whose numbers count: a simulation status among ``statuses``, analysis ok or partial."""
+    return table["status"].isin(list(statuses)) & table["analysis_status"].isin(USABLE_ANALYSIS)
 
 
-def points(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]]) -> pd.DataFrame:
-    """One row per design point: mean and standard deviation over its usable seeds."""
+def points(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]],
+           statuses: Iterable[str] = DEFAULT_USABLE_STATUSES) -> pd.DataFrame:
+    """One row per design point: mean and standard deviation over its usable seeds (see :func:`usable`)."""
     numeric = [name for name in meta if name in table] + [key for key in ATTRIBUTE_COLUMNS if key in table]
-    good = table[usable(table)]
+    good = table[usable(table, statuses)]
     grouped = good.groupby("design_point", sort=False)[numeric]
     mean, sd = grouped.mean(), grouped.std(ddof=1)
     first = table.drop_duplicates("design_point").set_index("design_point")
@@ -214,6 +217,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("-o", "--output", required=True, help="summary.csv, one row per run")
     parser.add_argument("--points", help="also write the table per design point (mean and sd over seeds)")
     parser.add_argument("--netcdf", help="also write both tables as NetCDF with units")
+    parser.add_argument("--usable-status", action="append", dest="usable_statuses", metavar="STATUS",
+                        help="a simulation status whose runs count in the per-point means (repeatable; "
+                             f"default: {', '.join(DEFAULT_USABLE_STATUSES)})")
     return parser
 
 
@@ -221,7 +227,8 @@ def main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     design = pd.read_csv(args.design, dtype={"run_id": str, "design_point": str, "sweeps": str})
     table, meta = summarise(design, args.jumps)
-    point_table = points(table, meta)
+    statuses = tuple(args.usable_statuses or DEFAULT_USABLE_STATUSES)
+    point_table = points(table, meta, statuses)
     write_csv(table, meta, args.output)
     if args.points:
         write_csv(point_table, meta, args.points)
@@ -229,6 +236,7 @@ def main(argv: list[str]) -> int:
         dataset = to_dataset(table, point_table, meta)
         with atomic_output(args.netcdf) as tmp:
             dataset.to_netcdf(tmp)
-    n_usable = int(usable(table).sum())
-    print(f"{len(table)} runs, {n_usable} steady and analysed, {len(point_table)} design points -> {args.output}")
+    n_usable = int(usable(table, statuses).sum())
+    print(f"{len(table)} runs, {n_usable} usable ({'/'.join(statuses)}, analysed), "
+          f"{len(point_table)} design points -> {args.output}")
     return 0

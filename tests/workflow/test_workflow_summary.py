@@ -163,3 +163,20 @@ def test_a_jump_nc_outside_the_design_is_an_input_error(tmp_path):
     stray = write_synthetic_run(tmp_path / "runs" / "x", QUICK[1])
     with pytest.raises(InputError, match="not in the design table"):
         summary_main(["--design", str(tmp_path / "design.csv"), str(stray), "-o", str(tmp_path / "s.csv")])
+
+
+def test_the_usable_statuses_decide_what_the_means_count(tmp_path):
+    write_design_table(QUICK, tmp_path / "design.csv")
+    statuses = ["steady", "thin_incoming", "blow_up", "steady"]
+    jumps = [write_synthetic_run(tmp_path / "runs" / run["run_id"], run) for run in QUICK]
+    for path, status in zip(jumps, statuses):  # relabel the outcome, keeping the numbers
+        with xr.open_dataset(path) as jump:
+            relabelled = jump.load()
+        relabelled.attrs["status"] = status
+        relabelled.to_netcdf(path)
+    common = ["--design", str(tmp_path / "design.csv"), *map(str, jumps), "-o", str(tmp_path / "s.csv"),
+              "--points", str(tmp_path / "p.csv")]
+    assert summary_main(common) == 0
+    assert list(pd.read_csv(tmp_path / "p.csv")["n_seeds"]) == [1, 0, 0, 1]
+    assert summary_main([*common, "--usable-status", "steady", "--usable-status", "thin_incoming"]) == 0
+    assert list(pd.read_csv(tmp_path / "p.csv")["n_seeds"]) == [1, 1, 0, 1]

@@ -20,8 +20,10 @@ rule summary:
         table=report(f"{RESULTS}/summary.csv", caption="../report/summary.rst", category="Summary"),
         points=f"{RESULTS}/summary_points.csv",
         netcdf=f"{RESULTS}/summary.nc",
+    params:
+        usable=" ".join(f"--usable-status {status}" for status in config["summary"]["usable_statuses"]),
     log:
         f"{LOGS}/summary.log",
     shell:
-        "{PYTHON:q} -m granjump summary --design {input.design:q} {input.jumps:q}"
+        "{PYTHON:q} -m granjump summary --design {input.design:q} {input.jumps:q} {params.usable}"
         " -o {output.table:q} --points {output.points:q} --netcdf {output.netcdf:q} > {log:q} 2>&1"

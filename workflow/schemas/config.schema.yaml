@@ -170,6 +170,21 @@ properties:
         default: 0.01
         unit: MB
         description: memory per grain
+  summary:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      usable_statuses:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          enum: [steady, not_steady, no_jump, thin_incoming, flow_stopped, blow_up]
+        default: [steady]
+        description: >-
+          simulation statuses (sim.nc `status`) whose runs count in the means over seeds and
+          in the figures; the others are listed in the summary with their reason
   figures:
     type: object
     additionalProperties: false
