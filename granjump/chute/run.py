@@ -40,7 +40,7 @@ from granjump.provenance import atomic_output, provenance_attrs
 LOG = logging.getLogger("granjump.chute")
 
 #: Version of the checkpoint's layout; a checkpoint of another version is not resumed.
-CHECKPOINT_VERSION = 3
+CHECKPOINT_VERSION = 4
 
 
 def engine_walls(specs: list[WallSpec], friction: float) -> list[Wall]:
@@ -337,7 +337,7 @@ def input_attributes(run: JumpRun) -> dict:
 
 
 def outcome_attributes(run: JumpRun, status: str, reason: str, figures: dict, nonuniformity: float,
-                       wall_time: float) -> dict:
+                       wall_time: float, cpu_time: float) -> dict:
     """sim.nc's global attributes for the outcome, the steady figures and the costs."""
     st = run.phases.state
     steps = run.sim.step_count
@@ -361,6 +361,9 @@ def outcome_attributes(run: JumpRun, status: str, reason: str, figures: dict, no
         "wall_time_s": wall_time,
         "particle_steps_per_s": particle_steps / wall_time if wall_time > 0 else math.nan,
         "contact_steps_per_s": run.contact_steps / wall_time if wall_time > 0 else math.nan,
+        "cpu_time_s": cpu_time,
+        "particle_steps_per_cpu_s": particle_steps / cpu_time if cpu_time > 0 else math.nan,
+        "contact_steps_per_cpu_s": run.contact_steps / cpu_time if cpu_time > 0 else math.nan,
         "rebuild_count": run.sim.rebuild_count,
         "engine_wall_s": run.engine_wall_s,
         "engine_fraction": run.engine_wall_s / wall_time if wall_time > 0 else math.nan,
@@ -392,13 +395,14 @@ def simulate(params: RunParameters, settings: SceneSettings, output: str | Path,
     output = Path(output)
     ckpt, key = checkpoint_path(output), fingerprint(params, settings)
     stored = load_checkpoint(ckpt, CHECKPOINT_VERSION, key)
-    wall_before = 0.0
+    wall_before = cpu_before = 0.0
     if stored is not None:
         run.restore(stored)
-        wall_before = stored["wall_time_s"]
+        wall_before, cpu_before = stored["wall_time_s"], stored["cpu_time_s"]
         LOG.info("resumed from %s at t = %.3f s", ckpt, run.sim.time if run.sim is not None else 0.0)
     progress = Progress(settings.max_time_s, settings.progress_percent, terminal)
     started = last_checkpoint = wallclock.perf_counter()
+    cpu_started = wallclock.process_time()
     with atomic_output(output) as tmp:
         writer = SimWriter(tmp, input_attributes(run))
         try:
@@ -419,11 +423,13 @@ def simulate(params: RunParameters, settings: SceneSettings, output: str | Path,
                 if now - last_checkpoint >= settings.checkpoint_every_s and not run.phases.state.finished:
                     state = run.state()
                     state["wall_time_s"] = wall
+                    state["cpu_time_s"] = cpu_before + wallclock.process_time() - cpu_started
                     save_checkpoint(ckpt, CHECKPOINT_VERSION, key, state)
                     last_checkpoint = now
             wall = wall_before + wallclock.perf_counter() - started
+            cpu = cpu_before + wallclock.process_time() - cpu_started
             status, reason, figures, nonuniformity, mean = run.outcome()
-            attrs = outcome_attributes(run, status, reason, figures, nonuniformity, wall)
+            attrs = outcome_attributes(run, status, reason, figures, nonuniformity, wall, cpu)
             particles, surface = _final_arrays(run)
             walls = [(w.name, *w.end_points()) for w in run.geometry.walls(run.gate.state.opening)]
             writer.finish(attrs, surface, mean, run.fields.grid.x, run.fields.grid.z, particles, walls)

@@ -43,7 +43,8 @@ CONTRACT_ATTRIBUTES = (
     "Conventions git_revision").split()
 #: attributes that differ between two runs of the same command (wall-clock costs, the source tree)
 WALL_CLOCK = {"wall_time_s", "particle_steps_per_s", "contact_steps_per_s", "git_revision", "checkpoint_every_s",
-              "engine_wall_s", "engine_fraction"}
+              "engine_wall_s", "engine_fraction", "cpu_time_s", "particle_steps_per_cpu_s",
+              "contact_steps_per_cpu_s"}
 
 
 @pytest.fixture(scope="module")
