@@ -136,3 +136,14 @@ def test_a_tiny_real_run_goes_through_every_stage(workdir):
     assert (results / "figures" / "fig5_depth_ratio.pdf").exists()
     report = snakemake(workdir, "--config", "preset=smoke", "--report", "results/smoke/report.html")
     assert report.returncode == 0, report.stderr
+
+
+def test_a_plain_snakemake_picks_up_the_default_profile(workdir):
+    import yaml
+
+    profile = yaml.safe_load((ROOT / "profiles" / "default" / "config.yaml").read_text())
+    assert profile["keep-going"] is True and profile["cores"] == 2
+    command = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir), "-n"]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=SNAKEMAKE_TIMEOUT_S)
+    assert result.returncode == 0, result.stderr
+    assert "Using workflow specific profile profiles/default" in result.stdout + result.stderr
