@@ -35,9 +35,11 @@ from granjump.provenance import atomic_output, provenance_attrs
 #: Text columns from the global attributes of jump.nc, in table order (empty where absent).
 STATUS_COLUMNS = ("status", "status_reason", "analysis_status", "analysis_reason", "analysis_warnings")
 
-#: Numeric global attributes of jump.nc (copied from sim.nc) carried into the table; their
-#: names already end in their unit tag.
-ATTRIBUTE_COLUMNS = ("mu_b", "n_particles", "steps_total", "wall_time_s", "particle_steps_per_s")
+#: Numeric global attributes of jump.nc (copied from sim.nc) carried into the table: the bed
+#: friction, the steady-state verdict beside the status, and the run's cost. Their names
+#: already end in their unit tag.
+ATTRIBUTE_COLUMNS = ("mu_b", "incoming_depth_over_d", "steady_criteria_met", "n_particles", "steps_total",
+                     "sim_time_s", "wall_time_s", "cpu_time_s", "particle_steps_per_s", "particle_steps_per_cpu_s")
 
 #: Units and long names of the design's parameters.
 PARAMETER_META = {
