@@ -1,7 +1,8 @@
 """The contact law for one contact, as Numba functions of scalars (shared by pair and wall loops).
 
-Frame: n is the unit normal from the owner grain a towards its partner b (a grain or a wall),
-t = (−n_z, n_x). The contact point sits in the middle of the overlap, so the lever arms are
+Frame: n is the unit normal from grain a towards its partner b (a grain or a wall),
+t = (−n_z, n_x). Exchanging a and b flips n and t and leaves v_t, F_t and the torques as they
+are, so the signed F_t is a property of the pair. The contact point sits in the middle of the overlap, so the lever arms are
 l_a = r_a − δ/2 and l_b = r_b − δ/2 (they sum to the centre distance: two grains moving as one
 rigid body have zero relative velocity there). With ω the spin about y (ω × r = ω (r_z, −r_x)),
 the partner's velocity relative to a's at the contact point is::
@@ -69,27 +70,32 @@ def dashpot(zeta, meff, kn):
 
 
 @njit(cache=True, inline="always")
-def wall_geometry(wall, xa, za, ra):
+def wall_geometry(wall, xa, za, ra, period):
     """Contact of a grain (centre xa, za, radius ra) with one packed wall row.
 
-    Returns (overlap δ, n_x, n_z) with n from the grain towards the wall; δ ≤ 0 when apart.
+    ``period`` > 0: the box is periodic along x with that length and a segment meets the
+    grain's nearest image (planes are taken as they are). Returns (overlap δ, n_x, n_z) with
+    n from the grain towards the wall; δ ≤ 0 when apart.
     """
     kind = wall[0]
     px = wall[1]
     pz = wall[2]
     ux = wall[3]
     uz = wall[4]
+    ex = xa - px
+    ez = za - pz
     if kind == 0.0:
-        s = (xa - px) * ux + (za - pz) * uz
-        return ra - s, -ux, -uz
+        return ra - (ex * ux + ez * uz), -ux, -uz
+    if period > 0.0:
+        ex -= period * math.floor(ex / period + 0.5)
     length = wall[5]
-    s = (xa - px) * ux + (za - pz) * uz
+    s = ex * ux + ez * uz
     if s < 0.0:
         s = 0.0
     elif s > length:
         s = length
-    qx = px + s * ux - xa
-    qz = pz + s * uz - za
+    qx = s * ux - ex
+    qz = s * uz - ez
     dist2 = qx * qx + qz * qz
     if dist2 >= ra * ra:
         return ra - math.sqrt(dist2), 0.0, 0.0

@@ -160,14 +160,16 @@ def _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n):
 
 @njit(cache=True)
 def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
-    """Copy every touching pair's (partner id, F_t, F_n) into its owner's slots."""
+    """Copy every touching pair's (other id, F_t, F_n) into the slots of its smaller-id grain."""
     npairs = meta[M_NPAIRS]
     pi = pij[PI]
     pj = pij[PJ]
     for p in range(n):
         scount[p] = 0
     for k in range(npairs):
-        scount[pi[k]] += ptouch[k]
+        if ptouch[k] != 0:
+            a = pi[k] if pid[pi[k]] < pid[pj[k]] else pj[k]
+            scount[a] += 1
     most = 0
     for p in range(n):
         most = max(most, scount[p])
@@ -180,8 +182,11 @@ def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
         if ptouch[k] == 0:
             continue
         a = pi[k]
+        b = pj[k]
+        if pid[b] < pid[a]:
+            a, b = b, a
         c = scount[a]
-        skey[a, c] = pid[pj[k]]
+        skey[a, c] = pid[b]
         sft[a, c] = pft[k]
         sfn[a, c] = pfn[k]
         scount[a] = c + 1
@@ -189,8 +194,8 @@ def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
 
 
 @njit(cache=True)
-def _orient_and_restore(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
-    """Orient each new pair from the smaller permanent id, set its c_n, take its history back."""
+def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
+    """Set each new pair's c_n and take its history back from the slots."""
     zeta = par[P_ZETA]
     kn_nom = par[P_KN]
     young = par[P_YOUNG]
@@ -200,13 +205,10 @@ def _orient_and_restore(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, s
     for k in range(npairs):
         a = pij[PI, k]
         b = pij[PJ, k]
-        if pid[b] < pid[a]:
-            a, b = b, a
-            pij[PI, k] = a
-            pij[PJ, k] = b
-            pp[PS, k] = -pp[PS, k]
         kn = pair_stiffness(kn_nom, young, r[a], r[b], radius_stiff)
         pp[PCN, k] = dashpot(zeta, m[a] * m[b] / (m[a] + m[b]), kn)
+        if pid[b] < pid[a]:
+            a, b = b, a
         key = pid[b]
         touch = 0
         ft = 0.0
@@ -224,7 +226,7 @@ def _orient_and_restore(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, s
 
 @njit(cache=True)
 def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max):
-    """Move history to slots, wrap, bin, maybe re-sort, build and orient the list, restore history."""
+    """Move history to slots, wrap, bin, maybe re-sort, build the list, restore history."""
     periodic = par[P_PERIODIC] != 0.0
     xmin = par[P_XMIN]
     xmax = par[P_XMAX]
@@ -248,7 +250,7 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
     npairs, pij, pp, ptouch = build_pairs(
         pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
     )
-    _orient_and_restore(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount)
+    _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount)
     meta[M_NPAIRS] = npairs
     pf[XREF, :n] = pf[X, :n]
     pf[ZREF, :n] = pf[Z, :n]
@@ -329,7 +331,11 @@ def _report(status, status_f, code, row, partner, step, ratio):
 
 @njit(cache=True)
 def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
-    """Forces of every touching candidate pair; returns the largest overlap ratio δ / r_min."""
+    """Forces of every touching candidate pair; returns the largest overlap ratio δ / r_min.
+
+    The list holds each a's pairs consecutively: a's force and torque are summed in registers
+    and written once per run of pairs (the same additions in the same order).
+    """
     dt = par[P_DT]
     kn_nom = par[P_KN]
     young = par[P_YOUNG]
@@ -353,12 +359,30 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     pft = pp[PFT]
     pfn = pp[PFN]
     worst = 0.0
+    cur = -1  # the grain whose sums are held in (sx, sz, st)
+    sx = 0.0
+    sz = 0.0
+    st = 0.0
+    xa = 0.0
+    za = 0.0
+    ra = 0.0
     for k in range(npairs):
         a = pi[k]
+        if a != cur:
+            if cur >= 0:
+                fx[cur] = sx
+                fz[cur] = sz
+                tq[cur] = st
+            cur = a
+            sx = fx[a]
+            sz = fz[a]
+            st = tq[a]
+            xa = x[a]
+            za = z[a]
+            ra = r[a]
         b = pj[k]
-        dx = x[b] + ps[k] - x[a]
-        dz = z[b] - z[a]
-        ra = r[a]
+        dx = x[b] + ps[k] - xa
+        dz = z[b] - za
         rb = r[b]
         rsum = ra + rb
         d2 = dx * dx + dz * dz
@@ -391,12 +415,16 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
         # F_a = −F_n n + F_t t with t = (−n_z, n_x)
         fxa = -fn * nx - ft * nz
         fza = -fn * nz + ft * nx
-        fx[a] += fxa
-        fz[a] += fza
+        sx += fxa
+        sz += fza
+        st -= la * ft
         fx[b] -= fxa
         fz[b] -= fza
-        tq[a] -= la * ft
         tq[b] -= lb * ft
+    if cur >= 0:
+        fx[cur] = sx
+        fz[cur] = sz
+        tq[cur] = st
     return worst
 
 
@@ -413,6 +441,7 @@ def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
     radius_stiff = par[P_RADIUS_STIFF] != 0.0
     wall_half_mass = par[P_WALL_HALF_MASS] != 0.0
     min_friction = par[P_MIN_FRICTION] != 0.0
+    period = par[P_XMAX] - par[P_XMIN] if par[P_PERIODIC] != 0.0 else 0.0
     x = pf[X]
     z = pf[Z]
     vx = pf[VX]
@@ -430,7 +459,7 @@ def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
         if min_friction and mu < muw:
             muw = mu
         for p in range(n):
-            delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p])
+            delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p], period)
             if delta <= 0.0:
                 if wtouch[p, k] != 0:
                     wtouch[p, k] = 0
@@ -503,6 +532,7 @@ def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wto
     the contact point (the middle of the overlap), otherwise to j's centre (minimum image).
     """
     n_walls = walls.shape[0]
+    period = par[P_XMAX] - par[P_XMIN] if par[P_PERIODIC] != 0.0 else 0.0
     total = 0
     for k in range(npairs):
         total += ptouch[k]
@@ -528,6 +558,10 @@ def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wto
         b = pij[PJ, k]
         dx = x[b] + pp[PS, k] - x[a]
         dz = z[b] - z[a]
+        if pid[b] < pid[a]:  # report from the smaller id: n and the branch flip, F_t does not
+            a, b = b, a
+            dx = -dx
+            dz = -dz
         d = math.sqrt(dx * dx + dz * dz)
         ci[c] = pid[a]
         cj[c] = pid[b]
@@ -544,7 +578,7 @@ def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wto
         for w in range(n_walls):
             if wtouch[p, w] == 0:
                 continue
-            delta, nx, nz = wall_geometry(walls[w], x[p], z[p], r[p])
+            delta, nx, nz = wall_geometry(walls[w], x[p], z[p], r[p], period)
             ci[c] = pid[p]
             cj[c] = -1
             cw[c] = w

@@ -13,14 +13,15 @@ Particles (internal order, re-sorted into cell order now and then) are one float
 
 ``pid`` (N,) int64 holds each row's permanent particle id.
 
-Contact history lives with the candidate pair list (LAMMPS-style), oriented so that the first
-grain (the owner, a) has the smaller permanent id: ``pij`` (2, P) int64 rows PI, PJ (a, b);
-``pp`` (PAIR_FIELDS, P) float64 rows PS (periodic shift added to x_b − x_a), PCN (the pair's
-c_n), PFT (F_t, signed along t = (−n_z, n_x), n from a to b), PFN (last F_n); ``ptouch`` (P,)
-int8, 1 when the pair touched at the last force evaluation. At a rebuild the touching pairs'
-history goes into fixed slots of the owner keyed by the partner's permanent id (``skey``,
-``sft``, ``sfn`` (N, S), ``scount`` (N,)) and the new list takes it back from there, so no
-rebuild or re-sort loses or flips it. Wall contacts keep theirs per grain and wall:
+Contact history lives with the candidate pair list (LAMMPS-style): ``pij`` (2, P) int64 rows
+PI, PJ (a, b) in build order (all pairs of one a consecutive); ``pp`` (PAIR_FIELDS, P) float64
+rows PS (periodic shift added to x_b − x_a), PCN (the pair's c_n), PFT (F_t), PFN (last F_n);
+``ptouch`` (P,) int8, 1 when the pair touched at the last force evaluation. In 2D the signed
+F_t along t = (−n_z, n_x) does not depend on which grain is called a (swapping them flips both
+n and t), so the list may name a pair either way. At a rebuild the touching pairs' history goes
+into fixed slots of the grain with the smaller permanent id, keyed by the other's permanent id
+(``skey``, ``sft``, ``sfn`` (N, S), ``scount`` (N,)), and the new list takes it back from
+there, so no rebuild or re-sort loses it. Wall contacts keep theirs per grain and wall:
 ``wft``, ``wfn`` (N, n_walls) float64 and ``wtouch`` (N, n_walls) int8.
 
 Scalars travel in ``par`` (float64, P_FIELDS) and ``meta`` (int64, M_FIELDS).

@@ -202,12 +202,16 @@ class Simulation:
             x = self._pf[L.X]
             x -= (hi - lo) * np.floor((x - lo) / (hi - lo))
 
+    @property
+    def _period(self) -> float:
+        return 0.0 if self.periodic_x is None else self.periodic_x[1] - self.periodic_x[0]
+
     def _check_wall_overlaps(self, rows):
         if len(self.walls) == 0 or len(rows) == 0:
             return
         x, z, r = self._pf[L.X, rows], self._pf[L.Z, rows], self._pf[L.R, rows]
         for k in range(len(self.walls)):
-            delta = wall_overlaps(self._walls[k], x, z, r)
+            delta = wall_overlaps(self._walls[k], x, z, r, self._period)
             bad = np.flatnonzero(delta > 0.0)
             if bad.size:
                 b = int(bad[0])

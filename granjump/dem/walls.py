@@ -1,7 +1,8 @@
 """Walls: infinite planes (lines in the x–z plane) and finite segments, each with its friction.
 
 A wall has infinite mass and does not move during a ``run``; ``Simulation.set_wall`` moves it
-between calls. Walls are not repeated across a periodic boundary.
+between calls. With periodicity along x a segment meets each grain's nearest image; a plane
+is taken as it is (make it parallel to x in a periodic box).
 
 Packed for the kernels as a (n_walls, WALL_FIELDS) float64 array, one row per wall::
 
@@ -111,11 +112,16 @@ def pack_walls(walls) -> np.ndarray:
     return out
 
 
-def wall_overlaps(wall_row: np.ndarray, x: np.ndarray, z: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Overlap δ (m, ≤ 0 when apart) of grains (x, z, r), arrays (n,), with one packed wall."""
+def wall_overlaps(wall_row: np.ndarray, x: np.ndarray, z: np.ndarray, r: np.ndarray, period: float = 0.0) -> np.ndarray:
+    """Overlap δ (m, ≤ 0 when apart) of grains (x, z, r), arrays (n,), with one packed wall.
+
+    ``period`` > 0: periodic along x, a segment meets each grain's nearest image.
+    """
     px, pz, ux, uz = wall_row[W_PX], wall_row[W_PZ], wall_row[W_UX], wall_row[W_UZ]
-    s = (x - px) * ux + (z - pz) * uz
+    ex, ez = x - px, z - pz
     if wall_row[W_KIND] == PLANE:
-        return r - s
-    s = np.clip(s, 0.0, wall_row[W_LENGTH])
-    return r - np.hypot(px + s * ux - x, pz + s * uz - z)
+        return r - (ex * ux + ez * uz)
+    if period > 0.0:
+        ex = ex - period * np.floor(ex / period + 0.5)
+    s = np.clip(ex * ux + ez * uz, 0.0, wall_row[W_LENGTH])
+    return r - np.hypot(s * ux - ex, s * uz - ez)

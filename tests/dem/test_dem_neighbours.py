@@ -28,11 +28,11 @@ def flowing_chute(skin):
     vel = rng.normal(0.0, 1.0, xz.shape) + [3.0, 0.0]
     walls = [
         Wall.plane(point=(0.0, 0.0), normal=(0.0, 1.0), friction=0.25, name="bed"),
-        Wall.segment(point=(0.3, 0.3), direction=(1.0, 1.0), length=0.1, friction=0.3, name="baffle"),
+        Wall.segment(point=(length - 0.05, 0.3), direction=(1.0, 1.0), length=0.12, friction=0.3, name="baffle"),
         Wall.plane(point=(0.0, 0.6), normal=(0.2, -1.0), friction=0.25, name="lid"),
     ]
     packed = pack_walls(walls)
-    clear = np.all([wall_overlaps(w, xz[:, 0], xz[:, 1], r) < 0.0 for w in packed], axis=0)
+    clear = np.all([wall_overlaps(w, xz[:, 0], xz[:, 1], r, length) < 0.0 for w in packed], axis=0)
     xz, r, vel = xz[clear], r[clear], vel[clear]
     zeta = math.radians(25.0)
     sim = Simulation(xz, r, law, walls=walls, gravity=(9.81 * math.sin(zeta), -9.81 * math.cos(zeta)),
@@ -47,7 +47,7 @@ def reference_contacts(sim):
     lo, hi = sim.periodic_x
     pairs = {tuple(p) for p in brute_force_pairs(pf, len(r), 0.0, True, lo, hi).tolist()}
     packed = pack_walls(sim.walls)
-    walls = {(int(i), k) for k in range(len(sim.walls)) for i in np.flatnonzero(wall_overlaps(packed[k], pos[:, 0], pos[:, 1], r) > 0)}
+    walls = {(int(i), k) for k in range(len(sim.walls)) for i in np.flatnonzero(wall_overlaps(packed[k], pos[:, 0], pos[:, 1], r, hi - lo) > 0)}
     return pairs, walls
 
 
