@@ -78,7 +78,7 @@ def test_a_bad_value_stops_the_workflow_before_any_job_with_one_clear_line(workd
     result = snakemake(workdir)
     assert result.returncode != 0
     assert ("config key sweeps.friction.values.0: -0.05 is less than the minimum of 0 "
-            "(grain-grain friction coefficient mu; unit 1)") in result.stderr
+            "(grain-grain friction coefficient mu; unit 1)") in result.stdout + result.stderr
     assert not (workdir / "results").exists() and not (workdir / "logs").exists()
 
 
@@ -147,3 +147,12 @@ def test_a_plain_snakemake_picks_up_the_default_profile(workdir):
     result = subprocess.run(command, capture_output=True, text=True, timeout=SNAKEMAKE_TIMEOUT_S)
     assert result.returncode == 0, result.stderr
     assert "Using workflow specific profile profiles/default" in result.stdout + result.stderr
+
+
+def test_a_bad_scene_setting_stops_the_workflow_before_any_job(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text().replace("scene: {}\n", "scene: {incline_lenght_m: 8.0}\n", 1))
+    result = snakemake(workdir, "-n")
+    assert result.returncode != 0
+    assert "unknown scene setting 'incline_lenght_m'" in result.stdout + result.stderr
+    assert not (workdir / "results").exists()
