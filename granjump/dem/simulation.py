@@ -109,7 +109,7 @@ class Simulation:
         self._sfn = np.zeros((n, INITIAL_SLOTS))
         self._scount = np.zeros(n, dtype=np.int64)
         cap = max(INITIAL_PAIRS_PER_GRAIN * n, 16)
-        self._pij = np.zeros((2, cap), dtype=np.int64)
+        self._pij = np.zeros((2, cap), dtype=np.int32)
         self._pp = np.zeros((L.PAIR_FIELDS, cap))
         self._ptouch = np.zeros(cap, dtype=np.int8)
         n_walls = len(self.walls)
