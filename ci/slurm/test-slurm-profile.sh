@@ -104,10 +104,18 @@ PARTITION=$(timeout 10 sinfo -h -o %R | head -1 | tr -d '*')
 # ---------------------------------------------------------------- 2. scratch copies
 # the working tree's files (what git tracks or would track), twice: one run through SLURM,
 # one local
+copy_tree() {
+    if git -C "$REPO" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+        (cd "$REPO" && git ls-files -z --cached --others --exclude-standard \
+            | tar --null -T - --ignore-failed-read -cf - 2>/dev/null) | tar -xf - -C "$1"
+    else  # not a git checkout: everything but the build, cache and output folders
+        (cd "$REPO" && tar --exclude=./.venv --exclude=./.git --exclude=./.snakemake \
+            --exclude=./.numba_cache --exclude=./results --exclude=./logs -cf - .) | tar -xf - -C "$1"
+    fi
+}
 for d in slurm local; do
     mkdir -p "$WORK/$d"
-    (cd "$REPO" && git ls-files -z --cached --others --exclude-standard \
-        | tar --null -T - --ignore-failed-read -cf - 2>/dev/null) | tar -xf - -C "$WORK/$d"
+    copy_tree "$WORK/$d"
 done
 [[ -f $WORK/slurm/Snakefile ]] || die "no Snakefile in the copied tree"
 
@@ -146,9 +154,10 @@ cp "$REPO/profiles/slurm/config.yaml" "$PROFILE/config.yaml"
 sed -i 's/"EDIT_ME_ACCOUNT"/"ci"/; s/"EDIT_ME_PARTITION"/"'"$PARTITION"'"/' "$PROFILE/config.yaml"
 
 # options of this test only: a SLURM without accounting database needs squeue polling (else
-# Snakemake waits forever); a short first poll; two jobs at a time on a 2-core node
+# Snakemake waits forever); a short first poll; up to 6 jobs in SLURM at once (it queues what
+# the node's cores cannot run yet, with no Snakemake polling delay between them)
 SLURM_ARGS=(--workflow-profile "$PROFILE" --config preset=quick
-            --jobs 2 --slurm-status-command squeue --slurm-init-seconds-before-status-checks 5)
+            --jobs 6 --slurm-status-command squeue --slurm-init-seconds-before-status-checks 5)
 LOCAL_ARGS=(--workflow-profile none --cores 2 --keep-going --config preset=quick)
 
 cd "$WORK/slurm"
