@@ -308,7 +308,9 @@ class Simulation:
 
     @property
     def collision_time(self) -> float:
-        """Shortest undamped collision time π sqrt(m_eff / k_n), for two of the smallest grains, s."""
+        """Shortest undamped collision time π sqrt(m_eff / k_n), for two of the smallest grains, s (inf: no grains)."""
+        if self._pf.shape[1] == 0:
+            return math.inf
         r_min = float(self._pf[L.R].min())
         m_eff = 0.5 * float(self.law.mass(r_min))
         if self.options.radius_stiffness:
