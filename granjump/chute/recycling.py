@@ -83,7 +83,9 @@ def plan_refill(positions: np.ndarray, geometry: SceneGeometry, settings: SceneS
     ids = grains_to_recycle(positions, geometry)
     staying = np.ones(positions.shape[0], dtype=bool)
     staying[ids] = False
-    free = free_slot_mask(slots, positions[staying], geometry.slot_spacing)
+    # only grains within a spacing of the reservoir's interior can block a slot
+    near = staying & (positions[:, 0] < geometry.slot_spacing)
+    free = free_slot_mask(slots, positions[near], geometry.slot_spacing)
     in_band = slots[:, 1] >= geometry.fill_height
     band = order_slots(slots, np.flatnonzero(free & in_band), rng)
     below = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[::-1]
