@@ -193,20 +193,21 @@ def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
     return skey, sft, sfn
 
 
+@njit(cache=True, inline="always")
+def _pair_dashpot(par, ra, rb, ma, mb):
+    """c_n = 2 ζ sqrt(m_eff k_n) of a grain pair."""
+    kn = pair_stiffness(par[P_KN], par[P_YOUNG], ra, rb, par[P_RADIUS_STIFF] != 0.0)
+    return dashpot(par[P_ZETA], ma * mb / (ma + mb), kn)
+
+
 @njit(cache=True)
 def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
-    """Set each new pair's c_n and take its history back from the slots."""
-    zeta = par[P_ZETA]
-    kn_nom = par[P_KN]
-    young = par[P_YOUNG]
-    radius_stiff = par[P_RADIUS_STIFF] != 0.0
+    """Take each new pair's history back from the slots (and c_n for the touching ones)."""
     r = pf[R]
     m = pf[M]
     for k in range(npairs):
         a = pij[PI, k]
         b = pij[PJ, k]
-        kn = pair_stiffness(kn_nom, young, r[a], r[b], radius_stiff)
-        pp[PCN, k] = dashpot(zeta, m[a] * m[b] / (m[a] + m[b]), kn)
         if pid[b] < pid[a]:
             a, b = b, a
         key = pid[b]
@@ -222,6 +223,7 @@ def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scou
         ptouch[k] = touch
         pp[PFT, k] = ft
         pp[PFN, k] = fn
+        pp[PCN, k] = _pair_dashpot(par, r[a], r[b], m[a], m[b]) if touch else 0.0
 
 
 @njit(cache=True)
@@ -352,6 +354,7 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     fz = pf[FZ]
     tq = pf[TQ]
     r = pf[R]
+    m = pf[M]
     pi = pij[PI]
     pj = pij[PJ]
     ps = pp[PS]
@@ -408,6 +411,8 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
         lb = rb - 0.5 * delta
         vn, vt = relative_velocity(vx[b] - vx[a], vz[b] - vz[a], nx, nz, la, w[a], lb, w[b])
         kn = pair_stiffness(kn_nom, young, ra, rb, radius_stiff)
+        if ptouch[k] == 0:  # a new contact: its dashpot
+            pcn[k] = _pair_dashpot(par, ra, rb, m[a], m[b])
         fn, ft = normal_and_tangential(delta, vn, vt, pft[k], kn, pcn[k], nu * kn, mu, dt)
         pft[k] = ft
         pfn[k] = fn
