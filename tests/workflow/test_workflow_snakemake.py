@@ -110,14 +110,14 @@ SMOKE_PRESET = """
     description: one coarse, short run to exercise every rule (not a physical result)
     defaults: {d_m: 0.06}
     sweeps: {}
-    scene: {max_time_s: 6.0, fill_max_s: 3.0}
+    scene: {max_time_s: 3.0, fill_max_s: 1.5}
 """
 
 
 def test_a_tiny_real_run_goes_through_every_stage(workdir):
     """simulate -> analyse -> summary -> figures -> report for real, on one coarse run too short to settle.
 
-    The run's status is whatever the scene reports (most likely not steady in 6 s); the point is
+    The run's status is whatever the scene reports (most likely not steady in 3 s); the point is
     that the real commands chain: files exist, the summary lists the run with a status and a reason.
     """
     config = workdir / "config" / "config.yaml"
