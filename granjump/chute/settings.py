@@ -77,7 +77,6 @@ class SceneSettings:
 
     # --- the gate's servo (gate.py has the law) ---
     control_period_steps: int = 150
-    control_substeps: int = 3
     flux_filter_periods: float = 6.0
     gain_flux: float = 0.5
     gain_holdup: float = 0.3
@@ -146,7 +145,7 @@ _FRACTIONS = ("polydispersity", "reservoir_fill_fraction", "fill_area_fraction",
               "toe_rise_fraction", "toe_min_fraction", "toe_detected_min_fraction", "flow_stop_fraction", "steady_flux_tolerance",
               "steady_holdup_tolerance", "steady_uniformity_tolerance", "setpoint_min_fraction")
 _NON_NEGATIVE = ("setpoint_deadband_over_d", "prefill_height_over_H")
-_INTEGERS = ("control_period_steps", "control_substeps", "toe_smoothing_cells", "field_sample_steps",
+_INTEGERS = ("control_period_steps", "toe_smoothing_cells", "field_sample_steps",
              "surface_snapshots")
 
 
@@ -173,9 +172,6 @@ def validate_settings(settings: SceneSettings) -> SceneSettings:
                 raise InputError(f"scene.{f.name} = {value!r} must be >= 0")
         elif value <= 0:
             raise InputError(f"scene.{f.name} = {value!r} must be positive")
-    if settings.control_period_steps % settings.control_substeps:
-        raise InputError(f"scene.control_substeps = {settings.control_substeps} must divide "
-                         f"control_period_steps = {settings.control_period_steps}")
     if settings.control_period_steps % settings.field_sample_steps:
         raise InputError(f"scene.field_sample_steps = {settings.field_sample_steps} must divide "
                          f"control_period_steps = {settings.control_period_steps}")
