@@ -32,12 +32,19 @@ def check(ok: bool, message: str) -> bool:
     return ok
 
 
-def squeue_jobs() -> dict[str, dict[str, str]]:
-    """Every job the controller still knows (MinJobAge keeps finished ones for 15 min)."""
-    out = subprocess.run(
-        ["squeue", "-h", "--states=all", "-o", "%i|%T|%M|%l|%m|%C|%N|%k|%j"],
-        check=True, capture_output=True, text=True, timeout=30,
-    ).stdout
+SQUEUE_FORMAT = "%i|%T|%M|%l|%m|%C|%N|%k|%j"
+
+
+def squeue_jobs(saved: Path | None) -> dict[str, dict[str, str]]:
+    """Every job the controller knows (MinJobAge keeps finished ones for 15 min), from a
+    snapshot taken right after the run (`squeue -h --states=all -o SQUEUE_FORMAT`) or now."""
+    if saved is not None:
+        out = saved.read_text()
+    else:
+        out = subprocess.run(
+            ["squeue", "-h", "--states=all", "-o", SQUEUE_FORMAT],
+            check=True, capture_output=True, text=True, timeout=30,
+        ).stdout
     jobs = {}
     for line in out.splitlines():
         jobid, state, elapsed, limit, mem, cpus, nodes, comment, name = line.split("|", 8)
@@ -145,13 +152,14 @@ def main() -> int:
     parser.add_argument("--local-dir", type=Path, required=True)
     parser.add_argument("--snakemake-log", type=Path, required=True)
     parser.add_argument("--cancelled", help="SLURM id of the job the test cancelled on purpose")
+    parser.add_argument("--squeue", type=Path, help=f"saved output of squeue -h --states=all -o '{SQUEUE_FORMAT}'")
     parser.add_argument("--runs", nargs="+", required=True, help="the design's run ids")
     parser.add_argument("--results", default="results", help="the results folder, relative to each run's folder")
     args = parser.parse_args()
 
     text = args.snakemake_log.read_text(errors="replace")
     jobs, submissions = parse_log(text)
-    squeue = squeue_jobs()
+    squeue = squeue_jobs(args.squeue)
 
     # -- every run's simulate and analyse went through SLURM and came back COMPLETED
     print(f"{'rule':<22} {'wildcards':<40} {'SLURM id':>9} {'state':<10} {'elapsed':>8} {'--time':>8} {'--mem':>7} node")

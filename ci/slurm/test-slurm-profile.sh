@@ -52,7 +52,7 @@ failed_rules() { grep -oE '^Error in rule [^:]+' "$1" | awk '{print $4}' | sort 
 
 [[ $(id -u) -eq 0 ]] || die "run as root (it starts munged, slurmctld and slurmd)"
 [[ -x $SM ]] || die "no snakemake at $SM (install the project with the slurm extra: pip install -e '.[slurm]')"
-"$PY" -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
+"$PY" -c "import importlib.util as u, sys; sys.exit(u.find_spec('snakemake_executor_plugin_slurm') is None)" \
     || die "snakemake-executor-plugin-slurm missing: pip install -e '.[slurm]'"
 
 WORK=$(mktemp -d /tmp/granjump-slurm-test.XXXXXX)
@@ -203,6 +203,9 @@ t_run=$((SECONDS - t_run))
 wait "$CANCELLER" 2>/dev/null || true
 CANCELLER=""
 CANCELLED=$(cat "$WORK/cancelled.txt" 2>/dev/null || true)
+# what SLURM knows about the jobs, now (finished jobs leave squeue after MinJobAge = 15 min)
+timeout 30 squeue -h --states=all -o '%i|%T|%M|%l|%m|%C|%N|%k|%j' >"$WORK/squeue.txt" \
+    || die "squeue failed after the run"
 [[ $rc -eq 137 ]] && { tail -40 "$WORK/slurm-run.log"; die "Snakemake was killed after ${t_run}s (SIGKILL: the ${LIMIT}s limit, or from outside)"; }
 [[ -n $CANCELLED ]] || die "no simulate job was seen running, so none was cancelled"
 say "SLURM run ended in ${t_run}s, exit $rc (job $CANCELLED cancelled on purpose)"
@@ -242,7 +245,7 @@ say "local run and report in $((SECONDS - t_local))s"
 say "checking"
 rc=0
 "$PY" "$REPO/ci/slurm/check_slurm_run.py" --slurm-dir "$WORK/slurm" --local-dir "$WORK/local" \
-    --snakemake-log "$WORK/slurm-run.log" --cancelled "$CANCELLED" --results "$RESULTS" \
+    --snakemake-log "$WORK/slurm-run.log" --cancelled "$CANCELLED" --results "$RESULTS" --squeue "$WORK/squeue.txt" \
     --runs "${RUN_IDS[@]}" || rc=$?
 [[ $rc -eq 0 ]] || FAILURES+=("check_slurm_run.py: $rc (see above)")
 if [[ ${#FAILURES[@]} -gt 0 ]]; then
