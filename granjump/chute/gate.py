@@ -8,11 +8,16 @@ M* its set-point:
 
 .. math::
 
-    \Delta g = d\,\Big[k_Q\,\frac{\bar Q_{in} - \bar Q_{out}}{\max(\bar Q_{in}, Q_{floor})}
-               + k_M\,\frac{M - M^*}{M^*}\Big],\qquad |\Delta g| \le 0.1\,d,\qquad 0 \le g \le 2H
+    \Delta g = \ell\,\Big[k_Q\,\frac{\bar Q_{in} - \bar Q_{out}}{\max(\bar Q_{in}, Q_{floor})}
+               + k_M\,\frac{M - M^*}{M^*}\Big],\qquad |\Delta g| \le 0.1\,\ell,\qquad 0 \le g \le 2H
 
-with k_Q = ``gain_flux`` = 0.5 and k_M = ``gain_holdup`` = 0.3, and Q_floor one nominal
-grain per period (so that a stopped inflow does not divide by zero). Summed over periods, the
+with k_Q = ``gain_flux`` = 0.5 and k_M = ``gain_holdup`` = 0.3, Q_floor one nominal grain per
+period (so that a stopped inflow does not divide by zero), and the gate's step length
+ℓ = d · H / H_ref, H_ref = ``gate_reference_H_m`` = 0.35 m. At the reference's H this is its
+law exactly (ℓ = d); elsewhere the gate moves in proportion to the flow it holds (at
+H = 0.7 m the law in units of d could not close the gate fast enough, the jump washed out and
+the incline's mass flooded the reservoir), and, since a period lasts 150 dt ∝ d, at the same
+speed in metres per second whatever d. Summed over periods, the
 first term integrates dM/dt and the second M − M*: a PI law on the hold-up expressed on the
 gate's position. Matching fluxes alone would leave the jump free to wander, since the
 discharge under a gate hardly depends on the depth above it; the hold-up term pins the mass
@@ -66,6 +71,7 @@ class GateController:
                  period_s: float, grain_mass: float, state: GateState | None = None):
         self.settings = settings
         self.H, self.d, self.incline_length, self.period_s = H, d, incline_length, period_s
+        self.step_length = d * H / settings.gate_reference_H_m
         self.flux_floor = grain_mass / period_s
         self.state = state if state is not None else GateState()
 
@@ -97,8 +103,8 @@ class GateController:
         flux_ref = max(self.state.inflow, self.flux_floor)
         mismatch = (self.state.inflow - self.state.outflow) / flux_ref
         excess = (holdup - self.state.setpoint) / self.state.setpoint
-        step = self.d * (s.gain_flux * mismatch + s.gain_holdup * excess)
-        limit = s.gate_step_max_over_d * self.d
+        step = self.step_length * (s.gain_flux * mismatch + s.gain_holdup * excess)
+        limit = s.gate_step_max * self.step_length
         return float(np.clip(step, -limit, limit))
 
     def update(self, holdup: float) -> float:

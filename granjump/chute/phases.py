@@ -8,8 +8,9 @@
   and the hold-up at that moment becomes the controller's set-point.
 - **open** (1): the servo runs, with the outer loop trimming the set-point to place the toe,
   for ``open_flow_throughs`` flow-through times (the transient of the opening).
-- **settle** (2): the same, until the last ``steady_window_flow_throughs`` flow-through times
-  pass the steady criteria below (all but the flux uniformity, which needs the fields).
+- **settle** (2): the same, until the last ``steady_window_flow_throughs`` flow-through times,
+  and each half of them, pass the steady criteria below (all but the flux uniformity, which
+  needs the fields).
 - **measure** (3): the outer loop and the creation of grains stop (N is constant); fields and
   100 free-surface snapshots are sampled for ``measure_flow_throughs`` flow-through times.
 
@@ -133,6 +134,24 @@ def failed_criteria(figures: dict[str, float], settings: SceneSettings,
     if nonuniformity is not None and not nonuniformity < settings.steady_uniformity_tolerance:
         failed.append(f"mass-flux non-uniformity {nonuniformity:.3g} >= {settings.steady_uniformity_tolerance:g}")
     return failed
+
+
+def window_is_steady(window: dict[str, np.ndarray], period_s: float, settings: SceneSettings) -> bool:
+    """Whether a window of periods (``time``, ``inflow_raw``, ``outflow_raw``, ``holdup_mass``,
+    ``toe_position``, ``incoming_depth``), and each half of it, pass the steady criteria.
+
+    The halves guard against a transient whose means happen to agree over the whole window
+    (an outflow ramping up through the inflow, say)."""
+    n = window["time"].size
+    if n < 4:
+        return False
+    halves = [{k: v[: n // 2] for k, v in window.items()}, {k: v[n // 2:] for k, v in window.items()}]
+    for part in (window, *halves):
+        figures = steady_figures(part["time"], part["inflow_raw"], part["outflow_raw"], part["holdup_mass"],
+                                 part["toe_position"], part["incoming_depth"], period_s, settings)
+        if failed_criteria(figures, settings):
+            return False
+    return True
 
 
 def flux_nonuniformity(x: np.ndarray, mass_flux: np.ndarray, x_low: float, x_high: float) -> float:

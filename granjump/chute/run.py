@@ -24,7 +24,8 @@ from granjump.chute.checkpoint import checkpoint_path, load_checkpoint, save_che
 from granjump.chute.gate import GateController, GateState
 from granjump.chute.geometry import BED_WALL, GATE_WALL, SceneGeometry, WallSpec, scene_geometry
 from granjump.chute.phases import (MEASURE, MEASURED, PHASE_NAMES, Observation, PhaseMachine, PhaseState,
-                                   final_status, flux_nonuniformity, steady_figures, failed_criteria)
+                                   final_status, flux_nonuniformity, steady_figures, failed_criteria,
+                                   window_is_steady)
 from granjump.chute.progress import Progress
 from granjump.chute.recycling import (grain_radii, holdup_mass, incline_prefill, net_crossing_mass, plan_refill,
                                       reservoir_target, slot_lattice)
@@ -224,8 +225,7 @@ class JumpRun:
                               window["toe_position"], window["incoming_depth"], self.period_s, self.settings)
 
     def _window_is_steady(self, t0: float) -> bool:
-        window = self._window(t0)
-        return window["time"].size > 1 and not failed_criteria(self._figures(window), self.settings)
+        return window_is_steady(self._window(t0), self.period_s, self.settings)
 
     # --- the outcome ---------------------------------------------------------------------------
 
@@ -327,8 +327,9 @@ def input_attributes(run: JumpRun) -> dict:
         "k_n_N_m": k_n, "k_s_N_m": law.tangential_stiffness, "c_n_N_s_m": c_n, "damping_ratio": law.damping_ratio,
         "dt_s": run.dt, "t_c_s": t_c, "t_c_over_dt": t_c / run.dt,
         "control_period_steps": s.control_period_steps, "control_period_s": run.period_s,
-        "gate_law": ("dg = d [gain_flux (Qin - Qout)/max(Qin, Qfloor) + gain_holdup (M - M*)/M*], "
-                     "|dg| <= gate_step_max_over_d d, 0 <= g <= gate_max_over_H H; "
+        "gate_step_length_m": run.gate.step_length,
+        "gate_law": ("dg = l [gain_flux (Qin - Qout)/max(Qin, Qfloor) + gain_holdup (M - M*)/M*], "
+                     "l = d H / gate_reference_H_m, |dg| <= gate_step_max l, 0 <= g <= gate_max_over_H H; "
                      "dM*/dt = M* (x_toe - x_target)/(L setpoint_time_s) outside a dead band, before measuring"),
     })
     for name, value in asdict(s).items():

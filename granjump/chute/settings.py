@@ -80,7 +80,8 @@ class SceneSettings:
     flux_filter_periods: float = 6.0
     gain_flux: float = 0.5
     gain_holdup: float = 0.3
-    gate_step_max_over_d: float = 0.1
+    gate_step_max: float = 0.1
+    gate_reference_H_m: float = 0.35
     gate_max_over_H: float = 2.0
     gate_open_over_H: float = 0.5
     toe_target_fraction: float = 0.45

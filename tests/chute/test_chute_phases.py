@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from granjump.chute.phases import (FILL, MEASURE, MEASURED, OPEN, SETTLE, Observation, PhaseMachine,
-                                   failed_criteria, final_status, flux_nonuniformity, steady_figures)
+                                   failed_criteria, final_status, flux_nonuniformity, steady_figures,
+                                   window_is_steady)
 from granjump.chute.settings import SceneSettings
 
 SETTINGS = SceneSettings()
@@ -112,3 +113,12 @@ def test_gate_waits_for_the_flow_to_reach_the_laid_deposit():
     assert machine.advance(bare, lambda t0: True) is False and machine.phase == FILL
     fed = Observation(2 * PERIOD, 30.0, 300.0, toe_position=2.0, incoming_depth=0.15)
     assert machine.advance(fed, lambda t0: True) is True and machine.phase == OPEN
+
+
+def test_an_outflow_ramping_through_the_inflow_is_not_steady():
+    s = series()
+    window = {"time": s["time"], "inflow_raw": s["inflow_raw"], "holdup_mass": s["holdup"],
+              "toe_position": s["toe"], "incoming_depth": s["incoming_depth"]}
+    assert window_is_steady({**window, "outflow_raw": s["outflow_raw"]}, PERIOD, SETTINGS)
+    ramp = np.linspace(0.85, 1.15, s["time"].size) * 30.0     # its mean equals the inflow
+    assert not window_is_steady({**window, "outflow_raw": ramp}, PERIOD, SETTINGS)
