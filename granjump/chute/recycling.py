@@ -13,8 +13,11 @@ put there at rest overlaps nothing, neither a grain nor a wall nor a grain put i
   Grains that find no slot wait past the line and are counted (``recycle_waiting``).
 - Filling: while the reservoir holds fewer grains than its target (the fill level's area at
   ``fill_area_fraction`` packing), new grains are created in free slots below the fill
-  level, the lowest first (so that they hardly fall), diameters uniform in d (1 ± polydispersity).
-  The band above the fill level is kept for recycling.
+  level, the lowest first (so that they hardly fall), at most ``fill_rows_per_period`` rows
+  of slots per period, diameters uniform in d (1 ± polydispersity). The band above the fill
+  level is kept for recycling. (Filling the whole reservoir at once with a loose lattice
+  that then compacts by a third dropped its upper rows onto the lower ones: at H = 0.7 m,
+  2.45 m of lattice pressed a bottom grain half a radius into the bed.)
 """
 
 from __future__ import annotations
@@ -100,6 +103,8 @@ def plan_refill(positions: np.ndarray, geometry: SceneGeometry, settings: SceneS
         # grains still waiting past the line belong to the reservoir: creating more would overfill it
         in_reservoir = int(np.count_nonzero(positions[staying, 0] < 0.0)) + ids.size
         wanted = reservoir_target(geometry, settings) - in_reservoir
+        columns = int(np.count_nonzero(slots[:, 1] == slots[0, 1]))
+        wanted = min(wanted, settings.fill_rows_per_period * columns)
         if wanted > 0:
             chosen = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[:wanted]
             new_positions = slots[chosen]
@@ -111,13 +116,14 @@ def incline_prefill(geometry: SceneGeometry, settings: SceneSettings) -> np.ndar
     """Centres of the deposit laid at rest against the closed gate at the start (``prefill_height_over_H``).
 
     A square lattice of slot spacing from the toe's target position to the gate, up to
-    ``prefill_height_over_H`` · H. Without it the first grains of the fill phase, a dilute
+    ``prefill_height_over_H`` · H but no higher than ``prefill_height_max_m`` (a taller loose
+    lattice would fall onto itself as it compacts). Without it the first grains of the fill phase, a dilute
     front that has accelerated down the whole incline, strike the bare gate (at 30°, about
     6 m/s: an overlap over half a radius); with it they meet a deposit at the target, where
     the steady jump's toe will stand.
     """
     s = geometry.slot_spacing
-    height = settings.prefill_height_over_H * geometry.H
+    height = min(settings.prefill_height_over_H * geometry.H, settings.prefill_height_max_m)
     x_start = settings.toe_target_fraction * geometry.incline_length
     x = np.arange(x_start + 0.5 * s, geometry.x_gate - 0.5 * s, s)
     z = np.arange(0.5 * s, height - 0.5 * s, s)

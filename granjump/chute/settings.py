@@ -74,6 +74,8 @@ class SceneSettings:
     recycle_offset_m: float = 0.3
     slot_spacing_factor: float = 1.05
     prefill_height_over_H: float = 1.5
+    prefill_height_max_m: float = 0.6
+    fill_rows_per_period: int = 2
 
     # --- the gate's servo (gate.py has the law) ---
     control_period_steps: int = 150
@@ -146,7 +148,7 @@ _FRACTIONS = ("polydispersity", "reservoir_fill_fraction", "fill_area_fraction",
               "toe_rise_fraction", "toe_min_fraction", "toe_detected_min_fraction", "flow_stop_fraction", "steady_flux_tolerance",
               "steady_holdup_tolerance", "steady_uniformity_tolerance", "setpoint_min_fraction")
 _NON_NEGATIVE = ("setpoint_deadband_over_d", "prefill_height_over_H")
-_INTEGERS = ("control_period_steps", "toe_smoothing_cells", "field_sample_steps",
+_INTEGERS = ("control_period_steps", "fill_rows_per_period", "toe_smoothing_cells", "field_sample_steps",
              "surface_snapshots")
 
 

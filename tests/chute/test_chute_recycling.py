@@ -64,9 +64,9 @@ def test_filling_stops_at_the_reservoir_target():
     slots = slot_lattice(GEOMETRY)
     target = reservoir_target(GEOMETRY, SETTINGS)
     first = plan_refill(np.zeros((0, 2)), GEOMETRY, SETTINGS, slots, rng, create=True)
-    below_fill = slots[:, 1] < GEOMETRY.fill_height
-    assert first.new_radii.size == min(target, np.count_nonzero(below_fill))
-    assert np.all(first.new_positions[:, 1] < GEOMETRY.fill_height)
+    columns = np.count_nonzero(slots[:, 1] == slots[0, 1])
+    assert first.new_radii.size == SETTINGS.fill_rows_per_period * columns      # two rows at a time
+    assert np.all(first.new_positions[:, 1] <= slots[columns, 1])                # the two lowest rows
     assert np.all((first.new_radii >= 0.85 * 0.02) & (first.new_radii <= 1.15 * 0.02))
     assert min_gap(first.new_positions, first.new_radii) > 0.0
     full = slots[:target]

@@ -15,11 +15,10 @@ from granjump.chute.checkpoint import checkpoint_path
 from granjump.chute.run import JumpRun, simulate
 from granjump.chute.settings import RunParameters, scene_settings
 
-#: A scene a few seconds long: a 2 m incline fed through a 0.2 m exit from a small reservoir.
+#: A scene some 18 s long (500 grains): a 2 m incline fed through a 0.2 m exit from a small reservoir.
 SMALL = {
     "incline_length_m": 2.0, "reservoir_width_min_m": 0.4, "reservoir_height_min_m": 0.8,
-    "gate_height_min_m": 0.6, "max_time_s": 20.0, "fill_max_s": 8.0, "toe_target_fraction": 0.65,
-    "open_flow_throughs": 0.3, "steady_window_flow_throughs": 0.5, "measure_flow_throughs": 0.5,
+    "gate_height_min_m": 0.6, "max_time_s": 30.0, "fill_max_s": 8.0, "toe_target_fraction": 0.65,
 }
 PARAMS = RunParameters(zeta_deg=20.0, H_m=0.2, d_m=0.04, mu=0.5, e=0.5, seed=5, run_id="small")
 SET_ARGS = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
@@ -75,7 +74,7 @@ def test_servo_drives_the_small_scene_to_matching_inflow_and_outflow(small_run):
         measuring = ds["phase"].values == 3
         q_in = ds["inflow_raw"].values[measuring].mean()
         q_out = ds["outflow_raw"].values[measuring].mean()
-        assert q_in > 0 and abs(q_out - q_in) / q_in < 0.1
+        assert q_in > 0 and abs(q_out - q_in) / q_in < 0.03               # the 3 %
         assert ds.attrs["steady_flux_mismatch"] == pytest.approx(abs(q_out - q_in) / q_in)
         gate = ds["gate_opening"].values
         assert gate[0] == 0.0 and np.ptp(gate[measuring]) > 0.0          # closed at first, servoed later
