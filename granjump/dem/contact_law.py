@@ -21,10 +21,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from granjump.dem.jit import njit
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def relative_velocity(dvx, dvz, nx, nz, la, wa, lb, wb):
     """(v_n, v_t) of b relative to a at the contact point; dv = v_b − v_a, arms l_a, l_b."""
     vn = dvx * nx + dvz * nz
@@ -32,7 +32,7 @@ def relative_velocity(dvx, dvz, nx, nz, la, wa, lb, wb):
     return vn, vt
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def normal_and_tangential(delta, vn, vt, ft_old, kn, cn, ks, mu, dt):
     """(F_n, F_t) of one contact from overlap δ, relative velocities and the stored F_t."""
     fn = kn * delta - cn * vn
@@ -47,7 +47,7 @@ def normal_and_tangential(delta, vn, vt, ft_old, kn, cn, ks, mu, dt):
     return fn, ft
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def pair_stiffness(kn_nominal, young, ra, rb, radius_stiffness):
     """k_n: nominal E d / 2, or YADE's series 2 E r_a r_b / (r_a + r_b)."""
     if radius_stiffness:
@@ -55,7 +55,7 @@ def pair_stiffness(kn_nominal, young, ra, rb, radius_stiffness):
     return kn_nominal
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def wall_stiffness(kn_nominal, young, ra, radius_stiffness):
     """k_n of a wall contact: nominal, or YADE's E r (the wall takes the grain's radius)."""
     if radius_stiffness:
@@ -63,13 +63,13 @@ def wall_stiffness(kn_nominal, young, ra, radius_stiffness):
     return kn_nominal
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def dashpot(zeta, meff, kn):
     """c_n = 2 ζ sqrt(m_eff k_n)."""
     return 2.0 * zeta * math.sqrt(meff * kn)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def wall_geometry(wall, xa, za, ra, period):
     """Contact of a grain (centre xa, za, radius ra) with one packed wall row.
 

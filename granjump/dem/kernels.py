@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from granjump.dem.jit import njit
 
 from granjump.dem.contact_law import (
     dashpot,
@@ -94,7 +94,7 @@ from granjump.dem.neighbours import bin_particles, build_pairs, cell_grid
 from granjump.dem.walls import W_FRICTION
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _damped(a, v_half, dt, lam):
     """Cundall: a (1 − λ sign(a v_n)) with v_n = v_{n−½} + a dt/2."""
     if lam == 0.0:
@@ -107,7 +107,7 @@ def _damped(a, v_half, dt, lam):
     return a
 
 
-@njit(cache=True)
+@njit
 def accelerations(pf, n, par, out):
     """a_n (N, 3) = (a_x, a_z, dω/dt) from the stored forces, blocked DOFs and damping."""
     dt = par[P_DT]
@@ -120,7 +120,7 @@ def accelerations(pf, n, par, out):
         out[p, 2] = _damped(pf[FREEW, p] * (pf[TQ, p] * pf[INVI, p]), pf[W, p], dt, lam)
 
 
-@njit(cache=True)
+@njit
 def _grow_slots(skey, sft, sfn, width):
     n = skey.shape[0]
     old = skey.shape[1]
@@ -133,13 +133,13 @@ def _grow_slots(skey, sft, sfn, width):
     return k2, t2, f2
 
 
-@njit(cache=True)
+@njit
 def _permute_rows(arr, order, n):
     tmp = arr[order[:n]].copy()
     arr[:n] = tmp
 
 
-@njit(cache=True)
+@njit
 def _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n):
     """Permute particle columns, slot rows and wall-history rows into ``order`` (in place)."""
     tmp = np.empty(n, dtype=np.float64)
@@ -158,7 +158,7 @@ def _resort(pf, pid, skey, sft, sfn, scount, wft, wfn, wtouch, order, n):
     _permute_rows(wtouch, order, n)
 
 
-@njit(cache=True)
+@njit
 def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
     """Copy every touching pair's (other id, F_t, F_n) into the slots of its smaller-id grain."""
     npairs = meta[M_NPAIRS]
@@ -193,16 +193,16 @@ def _history_to_slots(pid, n, meta, pij, pp, ptouch, skey, sft, sfn, scount):
     return skey, sft, sfn
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _pair_dashpot(par, ra, rb, ma, mb):
     """c_n = 2 ζ sqrt(m_eff k_n) of a grain pair."""
     kn = pair_stiffness(par[P_KN], par[P_YOUNG], ra, rb, par[P_RADIUS_STIFF] != 0.0)
     return dashpot(par[P_ZETA], ma * mb / (ma + mb), kn)
 
 
-@njit(cache=True)
+@njit
 def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
-    """Take each new pair's history back from the slots (and c_n for the touching ones)."""
+    """Set each new pair's c_n and take its history back from the slots."""
     r = pf[R]
     m = pf[M]
     for k in range(npairs):
@@ -223,10 +223,10 @@ def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scou
         ptouch[k] = touch
         pp[PFT, k] = ft
         pp[PFN, k] = fn
-        pp[PCN, k] = _pair_dashpot(par, r[a], r[b], m[a], m[b]) if touch else 0.0
+        pp[PCN, k] = _pair_dashpot(par, r[a], r[b], m[a], m[b])
 
 
-@njit(cache=True)
+@njit
 def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max):
     """Move history to slots, wrap, bin, maybe re-sort, build the list, restore history."""
     periodic = par[P_PERIODIC] != 0.0
@@ -261,7 +261,7 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
     return pij, pp, ptouch, skey, sft, sfn
 
 
-@njit(cache=True)
+@njit
 def _kick_drift(pf, n, par):
     """Kick and drift every grain, zero the forces.
 
@@ -320,7 +320,7 @@ def _kick_drift(pf, n, par):
     return hx * hx + hz * hz, bad
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _report(status, status_f, code, row, partner, step, ratio):
     """Keep the first blow-up of the run."""
     if status[S_CODE] == OK:
@@ -331,7 +331,7 @@ def _report(status, status_f, code, row, partner, step, ratio):
         status_f[0] = ratio
 
 
-@njit(cache=True)
+@njit
 def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     """Forces of every touching candidate pair; returns the largest overlap ratio δ / r_min.
 
@@ -354,7 +354,6 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     fz = pf[FZ]
     tq = pf[TQ]
     r = pf[R]
-    m = pf[M]
     pi = pij[PI]
     pj = pij[PJ]
     ps = pp[PS]
@@ -411,8 +410,6 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
         lb = rb - 0.5 * delta
         vn, vt = relative_velocity(vx[b] - vx[a], vz[b] - vz[a], nx, nz, la, w[a], lb, w[b])
         kn = pair_stiffness(kn_nom, young, ra, rb, radius_stiff)
-        if ptouch[k] == 0:  # a new contact: its dashpot
-            pcn[k] = _pair_dashpot(par, ra, rb, m[a], m[b])
         fn, ft = normal_and_tangential(delta, vn, vt, pft[k], kn, pcn[k], nu * kn, mu, dt)
         pft[k] = ft
         pfn[k] = fn
@@ -433,7 +430,7 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     return worst
 
 
-@njit(cache=True)
+@njit
 def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
     """Forces of every grain–wall contact; returns the largest overlap ratio δ / r."""
     dt = par[P_DT]
@@ -490,7 +487,7 @@ def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
     return worst
 
 
-@njit(cache=True)
+@njit
 def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch,
             n_steps, status, status_f):  # fmt: skip
     """Advance ``n_steps`` steps (see the module docstring).
@@ -528,7 +525,7 @@ def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scoun
     return pij, pp, ptouch, skey, sft, sfn, worst
 
 
-@njit(cache=True)
+@njit
 def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wtouch):
     """The contacts of the last force evaluation as flat arrays: grain pairs, then wall contacts.
 

@@ -15,8 +15,8 @@ Particles (internal order, re-sorted into cell order now and then) are one float
 
 Contact history lives with the candidate pair list (LAMMPS-style): ``pij`` (2, P) int32 rows
 PI, PJ (a, b) in build order (all pairs of one a consecutive); ``pp`` (PAIR_FIELDS, P) float64
-rows PS (periodic shift added to x_b − x_a), PCN (the pair's c_n, set when it touches), PFT
-(F_t), PFN (last F_n);
+rows PS (periodic shift added to x_b − x_a), PCN (the pair's c_n), PFT (F_t),
+PFN (last F_n);
 ``ptouch`` (P,) int8, 1 when the pair touched at the last force evaluation. In 2D the signed
 F_t along t = (−n_z, n_x) does not depend on which grain is called a (swapping them flips both
 n and t), so the list may name a pair either way. At a rebuild the touching pairs' history goes

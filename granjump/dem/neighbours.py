@@ -13,7 +13,7 @@ the periodic image offset added to x_q − x_p (0 without periodicity).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from granjump.dem.jit import njit
 
 from granjump.dem.layout import PI, PJ, PS, R, X, Z
 
@@ -24,7 +24,7 @@ _MIN_CELLS = 64
 _CELL_MARGIN = 1.0 + 1e-9
 
 
-@njit(cache=True)
+@njit
 def cell_grid(pf, n, reach, periodic, xmin, xmax):
     """Grid over the grains: (x0, z0, width_x, width_z, nx, nz, wrap).
 
@@ -74,7 +74,7 @@ def cell_grid(pf, n, reach, periodic, xmin, xmax):
     return x0, zlo, wx, wz, nx, nz, wrap
 
 
-@njit(cache=True)
+@njit
 def bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order):
     """Counting sort of the grains into cells.
 
@@ -105,7 +105,7 @@ def bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order):
         fill[c] += 1
 
 
-@njit(cache=True)
+@njit
 def grow_pairs(pij, pp, ptouch, need):
     """Copies of the pair arrays with room for at least ``need`` pairs (doubling)."""
     cap = max(2 * pij.shape[1], need)
@@ -119,22 +119,56 @@ def grow_pairs(pij, pp, ptouch, need):
     return nij, npp, nt
 
 
-@njit(cache=True)
+@njit(inline="always")
+def _scan_range(xs, zs, rs, order, a, xp, zp, rp, lo, hi, shift, length, minimum_image, pij, pp, npairs):
+    """Test a against the cell-ordered entries lo..hi−1; returns the new pair count."""
+    cap = pij.shape[1]
+    for b in range(lo, hi):
+        dx = xs[b] - xp
+        s = shift
+        if minimum_image:
+            s = -length * np.round(dx / length)
+        dx += s
+        dz = zs[b] - zp
+        cut = rp + rs[b]
+        if dx * dx + dz * dz < cut * cut:
+            if npairs < cap:
+                pij[PI, npairs] = order[a]
+                pij[PJ, npairs] = order[b]
+                pp[PS, npairs] = s
+            npairs += 1
+    return npairs
+
+
+@njit
 def _scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, pij, pp):
     """One pass of the half stencil over cell-ordered copies (xs, zs, rs); returns the pair count.
 
-    Stores pairs while they fit in ``pij``/``pp`` and keeps counting past the end.
+    Stores pairs while they fit in ``pij``/``pp`` and keeps counting past the end. Away from
+    the grid's x edges the stencil is two contiguous runs of cell order: the rest of cell
+    (cx, cz) with cell (cx + 1, cz), and cells (cx − 1 .. cx + 1, cz + 1).
     """
-    cap = pij.shape[1]
     npairs = 0
     for cz in range(nz):
+        row = cz * nx
+        above = row + nx
         for cx in range(nx):
-            c = cz * nx + cx
+            c = row + cx
+            interior = 0 < cx < nx - 1
             for a in range(cell_start[c], cell_start[c + 1]):
                 xp = xs[a]
                 zp = zs[a]
                 rp = rs[a] + skin
-                # forward half stencil: (0, 0) later entries, (+1, 0), (−1, +1), (0, +1), (+1, +1)
+                if interior:
+                    npairs = _scan_range(xs, zs, rs, order, a, xp, zp, rp, a + 1, cell_start[c + 2], 0.0, length,
+                                         minimum_image, pij, pp, npairs)  # fmt: skip
+                    if cz + 1 < nz:
+                        lo = cell_start[above + cx - 1]
+                        hi = cell_start[above + cx + 2]
+                        npairs = _scan_range(xs, zs, rs, order, a, xp, zp, rp, lo, hi, 0.0, length,
+                                             minimum_image, pij, pp, npairs)  # fmt: skip
+                    continue
+                # at the x edges: (0, 0) later entries, (+1, 0), (−1, +1), (0, +1), (+1, +1)
                 for k in range(5):
                     if k == 0:
                         ox, oz = 0, 0
@@ -152,36 +186,24 @@ def _scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, ce
                     ncz = cz + oz
                     if ncz >= nz:
                         continue
-                    base_shift = 0.0
+                    shift = 0.0
                     if ncx < 0 or ncx >= nx:
                         if not wrap:
                             continue
                         if ncx < 0:
                             ncx += nx
-                            base_shift = -length
+                            shift = -length
                         else:
                             ncx -= nx
-                            base_shift = length
+                            shift = length
                     nc = ncz * nx + ncx
-                    first = a + 1 if k == 0 else cell_start[nc]
-                    for b in range(first, cell_start[nc + 1]):
-                        dx = xs[b] - xp
-                        shift = base_shift
-                        if minimum_image:
-                            shift = -length * np.round(dx / length)
-                        dx += shift
-                        dz = zs[b] - zp
-                        cut = rp + rs[b]
-                        if dx * dx + dz * dz < cut * cut:
-                            if npairs < cap:
-                                pij[PI, npairs] = order[a]
-                                pij[PJ, npairs] = order[b]
-                                pp[PS, npairs] = shift
-                            npairs += 1
+                    lo = a + 1 if k == 0 else cell_start[nc]
+                    npairs = _scan_range(xs, zs, rs, order, a, xp, zp, rp, lo, cell_start[nc + 1], shift, length,
+                                         minimum_image, pij, pp, npairs)  # fmt: skip
     return npairs
 
 
-@njit(cache=True)
+@njit
 def build_pairs(pf, n, skin, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch):
     """Half-stencil candidate pairs closer than r_p + r_q + skin.
 
@@ -198,15 +220,14 @@ def build_pairs(pf, n, skin, periodic, xmin, xmax, nx, nz, wrap, cell_start, ord
         rs[a] = pf[R, p]
     length = xmax - xmin
     minimum_image = periodic and not wrap
-    args = (xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start)
-    npairs = _scan_pairs(*args, pij, pp)
+    npairs = _scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, pij, pp)
     if npairs > pij.shape[1]:
         pij, pp, ptouch = grow_pairs(pij, pp, ptouch, npairs + npairs // 4)
-        _scan_pairs(*args, pij, pp)
+        _scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, pij, pp)
     return npairs, pij, pp, ptouch
 
 
-@njit(cache=True)
+@njit
 def brute_force_pairs(pf, n, reach_extra, periodic, xmin, xmax):
     """O(N²) reference: all pairs p < q closer than r_p + r_q + reach_extra (minimum image).
 
@@ -216,7 +237,6 @@ def brute_force_pairs(pf, n, reach_extra, periodic, xmin, xmax):
     z = pf[Z]
     r = pf[R]
     length = xmax - xmin
-    out = np.empty((0, 2), dtype=np.int64)
     buf = []
     for p in range(n):
         for q in range(p + 1, n):

@@ -15,14 +15,14 @@ from granjump.dem.contacts import Contacts
 from granjump.dem.kernels import accelerations, advance, contact_table
 from granjump.dem.material import ContactLaw
 from granjump.dem.options import EngineOptions
-from granjump.dem.walls import Wall, pack_walls, wall_overlaps
+from granjump.dem.walls import pack_walls, wall_overlaps
 from granjump.errors import InputError, SimulationError
 
 #: dt may be at most this fraction of the shortest undamped collision time π sqrt(m_eff / k_n)
 MAX_DT_FRACTION_OF_TC = 1.0 / 5.0
 #: and the dashpot's velocity decay per step c_n dt / m_eff must stay below this
 MAX_DASHPOT_STEP = 1.0
-#: initial history slots per grain (they grow when a rebuild finds more candidates)
+#: initial history slots per grain (they grow when a grain owns more touching pairs)
 INITIAL_SLOTS = 8
 #: initial pair-list capacity per grain (it grows on demand)
 INITIAL_PAIRS_PER_GRAIN = 4
