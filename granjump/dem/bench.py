@@ -92,7 +92,8 @@ def _cpu_name() -> str:
 def bench(n_particles: int, steps: int, settle: int, skin: float) -> dict:
     """Settle, then time ``steps`` steps; returns the figures as a dict."""
     numba.set_num_threads(1)
-    sim = chute_scene(n_particles, options=EngineOptions(skin=skin))
+    options = EngineOptions(skin=skin)
+    sim = chute_scene(n_particles, options=options)
     sim.run(settle)
     rebuilds0 = sim.rebuild_count
     start = time.perf_counter()
@@ -110,6 +111,7 @@ def bench(n_particles: int, steps: int, settle: int, skin: float) -> dict:
         "rebuilds_per_step": (sim.rebuild_count - rebuilds0) / steps if steps else 0.0,
         "settle_steps": settle,
         "skin_over_d": skin,
+        "options": options.as_dict(),
         "mean_vx": float(sim.velocities[:, 0].mean()),
         "cpu": _cpu_name(),
         "python": platform.python_version(),

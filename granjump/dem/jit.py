@@ -3,7 +3,8 @@
 Numba's cache keys a compiled function on the content of *its own* source file only, yet a
 kernel has its callees (contact law, neighbour search, layout constants) compiled into it: an
 edit to ``contact_law.py`` would leave ``kernels.advance`` stale. Here every function of this
-package is keyed on the content of all the package's ``.py`` files together.
+package is keyed on the content of all the kernel sources together (``KERNEL_SOURCES``: every
+module with jitted code and every module those import; a test keeps the list complete).
 
 Flags: ``cache=True`` and ``fastmath=False`` (bit-identical, IEEE results; checked by the
 determinism tests).
@@ -20,19 +21,21 @@ from numba.core import caching
 
 _PACKAGE = Path(__file__).resolve().parent
 JIT_FLAGS = {"cache": True, "fastmath": False}
+KERNEL_SOURCES = ("contact_law.py", "jit.py", "kernels.py", "layout.py", "neighbours.py", "walls.py")
 
 
 @lru_cache(maxsize=None)
 def _package_stamp(mtimes: tuple) -> bytes:
     digest = hashlib.sha256()
-    for path in sorted(_PACKAGE.glob("*.py")):
-        digest.update(path.name.encode())
+    for name in KERNEL_SOURCES:
+        path = _PACKAGE / name
+        digest.update(name.encode())
         digest.update(path.read_bytes())
     return digest.digest()
 
 
 def _stamp() -> bytes:
-    return _package_stamp(tuple((p.name, p.stat().st_mtime_ns) for p in sorted(_PACKAGE.glob("*.py"))))
+    return _package_stamp(tuple((name, (_PACKAGE / name).stat().st_mtime_ns) for name in KERNEL_SOURCES))
 
 
 def _in_package(py_file) -> bool:
