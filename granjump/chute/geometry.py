@@ -21,7 +21,7 @@ so that a wide exit stays fed, and so does the gate, so that the deposit never t
 gate is 3 m tall (at 30° the heap behind it stood 1.8 m high at the gate; the reference's
 heap at 40° reached its gate's top edge).
 
-One change from the reference, measured here: the reservoir is 2.5 m tall (7 H), filled to
+One change from the reference, measured here: the reservoir is 2.5 m tall (max(2.5 m, 5 H)), filled to
 half its height (1.25 m = 3.6 H above the bed). N is conserved once the gate is open, so the
 mass the incline gives back as its deposit settles from the static heap of the fill phase to
 the flowing one (about 50 kg at the default) returns to the reservoir; with the reference's

@@ -26,8 +26,8 @@ the exit and the gate's neighbourhood.
 
 Outcomes that end a run early are recorded, not raised: ``flow_stopped`` (the filtered
 inflow stays under ``flow_stop_fraction`` of its peak for ``flow_stop_s``), ``no_jump`` (no
-toe found, in the fill phase within ``fill_max_s`` or in most of the measuring phase, or
-a toe at the reservoir's exit), ``thin_incoming`` (incoming depth under
+toe found, in the fill phase within ``fill_max_s`` or in most of the measuring phase, a
+toe at the reservoir's exit, or a subcritical incoming flow, Fr < ``min_incoming_froude``), ``thin_incoming`` (incoming depth under
 ``thin_incoming_grains`` grains), ``not_steady`` (``max_time_s`` reached first, or criteria
 missed), and ``blow_up`` (set by the runner).
 """
@@ -164,14 +164,31 @@ def flux_nonuniformity(x: np.ndarray, mass_flux: np.ndarray, x_low: float, x_hig
     return float(np.max(np.abs(q - mean)) / mean) if mean > 0 else math.inf
 
 
+def incoming_froude(x: np.ndarray, mass_flux: np.ndarray, mass_density: np.ndarray, dz: np.ndarray,
+                     x_low: float, x_high: float, depth: float, g_normal: float) -> float:
+    """Fr = ū / sqrt(g cos ζ h) of the incoming flow between ``x_low`` and ``x_high``.
+
+    ū is the mass-weighted mean velocity of the columns there, Σ ∫ρu dz / Σ ∫ρ dz (from the
+    time-averaged fields), h the incoming depth and ``g_normal`` = g cos ζ. NaN if unmeasurable.
+    """
+    inside = (x >= x_low) & (x <= x_high)
+    mass = np.nansum(mass_density[:, inside] * dz[:, None])
+    if not inside.any() or mass <= 0 or not depth > 0:
+        return math.nan
+    return float(np.nansum(mass_flux[inside]) / mass / math.sqrt(g_normal * depth))
+
+
 def final_status(figures: dict[str, float], nonuniformity: float, d: float, incline_length: float,
-                 settings: SceneSettings) -> tuple[str, str]:
-    """(status, reason) of a run that completed its measuring phase."""
+                 settings: SceneSettings, froude: float = math.nan) -> tuple[str, str]:
+    """(status, reason) of a run that completed its measuring phase (``froude``: the incoming flow's)."""
     if figures["toe_detected_fraction"] < settings.toe_detected_min_fraction:
         return "no_jump", (f"no jump toe was found in {1 - figures['toe_detected_fraction']:.0%} "
                            "of the measuring phase: the surface rises without a jump")
     if figures["toe_mean_m"] < settings.toe_min_fraction * incline_length:
         return "no_jump", f"the deposit reached the reservoir's exit (toe at {figures['toe_mean_m']:.3g} m)"
+    if froude < settings.min_incoming_froude:
+        return "no_jump", (f"the incoming flow is subcritical (Fr = {froude:.2f} < {settings.min_incoming_froude:g}): "
+                           "the surface rises without a jump")
     depth_grains = figures["incoming_depth_m"] / d
     failed = failed_criteria(figures, settings, nonuniformity)
     if depth_grains < settings.thin_incoming_grains:

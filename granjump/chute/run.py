@@ -24,8 +24,8 @@ from granjump.chute.checkpoint import checkpoint_path, load_checkpoint, save_che
 from granjump.chute.gate import GateController, GateState
 from granjump.chute.geometry import BED_WALL, GATE_WALL, SceneGeometry, WallSpec, scene_geometry
 from granjump.chute.phases import (MEASURE, MEASURED, PHASE_NAMES, Observation, PhaseMachine, PhaseState,
-                                   final_status, flux_nonuniformity, steady_figures, failed_criteria,
-                                   window_is_steady)
+                                   final_status, flux_nonuniformity, incoming_froude, steady_figures,
+                                   failed_criteria, window_is_steady)
 from granjump.chute.progress import Progress
 from granjump.chute.recycling import (grain_radii, holdup_mass, incline_prefill, net_crossing_mass, plan_refill,
                                       reservoir_target, slot_lattice)
@@ -245,9 +245,13 @@ class JumpRun:
         nonuniformity = flux_nonuniformity(self.fields.grid.x, mean["mass_flux_x"],
                                            s.uniformity_exit_margin_over_d * d,
                                            g.x_gate - s.uniformity_gate_margin_over_d * d)
+        grid = self.fields.grid
+        figures["incoming_froude"] = incoming_froude(
+            grid.x, mean["mass_flux_x"], mean["mass_density"], grid.dz, s.incoming_start_over_d * d,
+            figures["toe_mean_m"] - s.incoming_start_over_d * d, figures["incoming_depth_m"], -self.gravity[1])
         status, reason = st.status, st.reason
         if status == MEASURED:
-            status, reason = final_status(figures, nonuniformity, d, g.incline_length, s)
+            status, reason = final_status(figures, nonuniformity, d, g.incline_length, s, figures["incoming_froude"])
         return status, reason, figures, nonuniformity, mean
 
     # --- checkpoints ----------------------------------------------------------------------------
@@ -354,6 +358,7 @@ def outcome_attributes(run: JumpRun, status: str, reason: str, figures: dict, no
         "steady_toe_mean_m": _finite_or_nan(figures["toe_mean_m"]),
         "incoming_depth_m": _finite_or_nan(figures["incoming_depth_m"]),
         "incoming_depth_over_d": _finite_or_nan(figures["incoming_depth_m"] / run.params.d_m),
+        "incoming_froude": _finite_or_nan(figures["incoming_froude"]),
         "steady_criteria_met": int(not failed_criteria(figures, run.settings, nonuniformity)),
         "measure_start_s": _finite_or_nan(st.measure_start), "measure_end_s": _finite_or_nan(st.measure_end),
         "flow_through_time_s": _finite_or_nan(st.flow_through_time),

@@ -65,7 +65,7 @@ class SceneSettings:
     reservoir_width_min_m: float = 1.0
     reservoir_width_over_H: float = 2.0
     reservoir_height_min_m: float = 2.5
-    reservoir_height_over_H: float = 7.0
+    reservoir_height_over_H: float = 5.0
     reservoir_fill_fraction: float = 0.5
     fill_area_fraction: float = 0.8
     gate_height_min_m: float = 3.0
@@ -122,6 +122,7 @@ class SceneSettings:
     uniformity_gate_margin_over_d: float = 5.0
     toe_travel_average_s: float = 1.0
     thin_incoming_grains: float = 5.0
+    min_incoming_froude: float = 1.0
 
     # --- sampling while measuring ---
     field_sample_steps: int = 50

@@ -7,7 +7,7 @@ import pytest
 
 from granjump.chute.phases import (FILL, MEASURE, MEASURED, OPEN, SETTLE, Observation, PhaseMachine,
                                    failed_criteria, final_status, flux_nonuniformity, steady_figures,
-                                   window_is_steady)
+                                   incoming_froude, window_is_steady)
 from granjump.chute.settings import SceneSettings
 
 SETTINGS = SceneSettings()
@@ -122,3 +122,15 @@ def test_an_outflow_ramping_through_the_inflow_is_not_steady():
     assert window_is_steady({**window, "outflow_raw": s["outflow_raw"]}, PERIOD, SETTINGS)
     ramp = np.linspace(0.85, 1.15, s["time"].size) * 30.0     # its mean equals the inflow
     assert not window_is_steady({**window, "outflow_raw": ramp}, PERIOD, SETTINGS)
+
+
+def test_a_subcritical_incoming_flow_is_no_jump():
+    x = 0.05 + 0.1 * np.arange(60)
+    dz = np.full(10, 0.02)
+    density = np.full((10, 60), 100.0)                     # 20 kg/m of column
+    flux = np.full(60, 20.0 * 3.0)                         # 3 m/s
+    froude = incoming_froude(x, flux, density, dz, 0.4, 2.5, 0.2, 9.81)
+    assert froude == pytest.approx(3.0 / np.sqrt(9.81 * 0.2))
+    slow = incoming_froude(x, flux / 4, density, dz, 0.4, 2.5, 0.2, 9.81)
+    assert final_status(figures(), 0.01, D, L, SETTINGS, slow)[0] == "no_jump"
+    assert final_status(figures(), 0.01, D, L, SETTINGS, froude)[0] == "steady"
