@@ -58,7 +58,13 @@ alive_as() {  # alive_as PID COMM
     local pid=$1 comm=$2
     [[ -n $pid && -r /proc/$pid/comm ]] && [[ $(cat "/proc/$pid/comm") == "$comm" ]]
 }
-running_any() { pgrep -x "$1" >/dev/null 2>&1; }   # detection only, never for killing
+running_any() {  # running_any COMM: any process of that name (detection only, never for killing)
+    local f
+    for f in /proc/[0-9]*/comm; do
+        [[ $(cat "$f" 2>/dev/null) == "$1" ]] && return 0
+    done
+    return 1
+}
 
 wait_for() {  # wait_for SECONDS DESCRIPTION CMD...
     local secs=$1 what=$2; shift 2

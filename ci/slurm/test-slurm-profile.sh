@@ -74,8 +74,13 @@ cleanup() {
     if [[ -n $CHILD ]] && kill -0 "$CHILD" 2>/dev/null; then
         # interrupted mid-run: SIGKILL Snakemake (on TERM it would wait for its jobs), then
         # the timeout wrapper; `stop` below cancels the jobs it left in SLURM
-        local p
-        for p in $(ps -o pid= --ppid "$CHILD" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
+        local stat rest
+        for stat in /proc/[0-9]*/stat; do   # the wrapper's children, by parent PID
+            rest=$(cat "$stat" 2>/dev/null) || continue
+            rest=${rest##*) }               # fields after "pid (comm) ": state ppid ...
+            read -r _ ppid _ <<<"$rest"
+            [[ $ppid == "$CHILD" ]] && kill -KILL "$(basename "$(dirname "$stat")")" 2>/dev/null
+        done
         kill -KILL "$CHILD" 2>/dev/null
     fi
     if [[ $preexisting -eq 0 ]]; then
