@@ -13,9 +13,10 @@ a_n by 1 − λ sign(a_n v_n).
 
 Each step: (1) kick and drift, spread of the displacements since the last rebuild; (2) rebuild
 the pair list when some grain has moved more than skin/2 relative to a common shift (or when
-asked): history into the owners' slots, x wrapped into the periodic box, cell binning, every ``resort_interval`` steps a
-re-sort of the particle arrays into cell order, the new list, history back from the slots;
-(3) pair and wall forces, overlap check.
+asked): history into the owners' slots, x wrapped into the periodic box, cell binning, every
+``resort_interval`` steps a re-sort of the particle arrays into cell order, the new list,
+history back from the slots, touching pairs moved to the front; (3) pair and wall forces,
+overlap check.
 """
 
 from __future__ import annotations
@@ -227,6 +228,33 @@ def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scou
 
 
 @njit
+def _touching_first(npairs, pij, pp, ptouch):
+    """Stable partition of the list: pairs touching now, then the others (in place).
+
+    The contact test in the force loop then branches predictably: contacts last many steps.
+    """
+    order = np.empty(npairs, dtype=np.int64)
+    head = 0
+    for k in range(npairs):
+        if ptouch[k] != 0:
+            order[head] = k
+            head += 1
+    tail = head
+    for k in range(npairs):
+        if ptouch[k] == 0:
+            order[tail] = k
+            tail += 1
+    for row in range(pij.shape[0]):
+        tmp_i = pij[row, order]
+        pij[row, :npairs] = tmp_i
+    for row in range(pp.shape[0]):
+        tmp_f = pp[row, order]
+        pp[row, :npairs] = tmp_f
+    tmp_t = ptouch[order]
+    ptouch[:npairs] = tmp_t
+
+
+@njit
 def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max):
     """Move history to slots, wrap, bin, maybe re-sort, build the list, restore history."""
     periodic = par[P_PERIODIC] != 0.0
@@ -253,6 +281,7 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
         pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
     )
     _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount)
+    _touching_first(npairs, pij, pp, ptouch)
     meta[M_NPAIRS] = npairs
     pf[XREF, :n] = pf[X, :n]
     pf[ZREF, :n] = pf[Z, :n]
@@ -335,8 +364,9 @@ def _report(status, status_f, code, row, partner, step, ratio):
 def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     """Forces of every touching candidate pair; returns the largest overlap ratio δ / r_min.
 
-    The list holds each a's pairs consecutively: a's force and torque are summed in registers
-    and written once per run of pairs (the same additions in the same order).
+    The list holds the pairs touching at the last rebuild first, each a's pairs consecutively
+    within either part: a's force and torque are summed in registers and written once per run
+    of pairs (the same additions in the same order).
     """
     dt = par[P_DT]
     kn_nom = par[P_KN]

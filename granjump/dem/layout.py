@@ -14,7 +14,8 @@ Particles (internal order, re-sorted into cell order now and then) are one float
 ``pid`` (N,) int64 holds each row's permanent particle id.
 
 Contact history lives with the candidate pair list (LAMMPS-style): ``pij`` (2, P) int32 rows
-PI, PJ (a, b) in build order (all pairs of one a consecutive); ``pp`` (PAIR_FIELDS, P) float64
+PI, PJ (a, b): the pairs touching at the last rebuild, then the others, each part in build
+order (the pairs of one a consecutive); ``pp`` (PAIR_FIELDS, P) float64
 rows PS (periodic shift added to x_b − x_a), PCN (the pair's c_n), PFT (F_t),
 PFN (last F_n);
 ``ptouch`` (P,) int8, 1 when the pair touched at the last force evaluation. In 2D the signed

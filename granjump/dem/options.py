@@ -39,8 +39,9 @@ class EngineOptions:
         radius of the pair.
     skin
         Verlet skin as a fraction of the nominal diameter; the neighbour list holds pairs closer
-        than r_i + r_j + skin·d and is rebuilt when a grain has moved skin·d/2. 0: binning
-        every step.
+        than r_i + r_j + skin·d and is rebuilt when the grains' displacements since the last
+        rebuild spread over more than skin·d (relative to a common shift, so a flow moving as a
+        whole does not force rebuilds). 0: binning every step.
     resort_interval
         Steps between re-sorts of the particle arrays into cell order (done at a rebuild).
     """
@@ -51,7 +52,7 @@ class EngineOptions:
     cundall_coefficient: float = YADE_CUNDALL_DAMPING
     min_friction: bool = False
     max_overlap: float = 0.5
-    skin: float = 0.3
+    skin: float = 0.5
     resort_interval: int = 200
 
     def __post_init__(self):
