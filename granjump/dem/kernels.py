@@ -92,7 +92,7 @@ from granjump.dem.layout import (
     ZREF,
 )
 from granjump.dem.neighbours import bin_particles, build_pairs, cell_grid
-from granjump.dem.walls import W_FRICTION
+from granjump.dem.walls import SEGMENT, W_FRICTION, W_KIND, W_LENGTH, W_PX, W_PZ, W_UX, W_UZ
 
 
 @njit(inline="always")
@@ -485,13 +485,32 @@ def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
     r = pf[R]
     m = pf[M]
     worst = 0.0
+    r_max = 0.0
+    for p in range(n):
+        r_max = max(r_max, r[p])
     for k in range(walls.shape[0]):
         wall = walls[k]
         muw = wall[W_FRICTION]
         if min_friction and mu < muw:
             muw = mu
+        # a segment's box grown by r_max: grains outside it cannot touch (x unbounded if periodic)
+        segment = wall[W_KIND] == SEGMENT
+        x_lo = z_lo = -math.inf
+        x_hi = z_hi = math.inf
+        if segment:
+            ex = wall[W_LENGTH] * wall[W_UX]
+            ez = wall[W_LENGTH] * wall[W_UZ]
+            z_lo = min(wall[W_PZ], wall[W_PZ] + ez) - r_max
+            z_hi = max(wall[W_PZ], wall[W_PZ] + ez) + r_max
+            if period == 0.0:
+                x_lo = min(wall[W_PX], wall[W_PX] + ex) - r_max
+                x_hi = max(wall[W_PX], wall[W_PX] + ex) + r_max
         for p in range(n):
-            delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p], period)
+            delta = 0.0
+            nx = 0.0
+            nz = 0.0
+            if x_lo <= x[p] <= x_hi and z_lo <= z[p] <= z_hi:
+                delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p], period)
             if delta <= 0.0:
                 if wtouch[p, k] != 0:
                     wtouch[p, k] = 0
