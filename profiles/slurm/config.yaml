@@ -44,11 +44,11 @@ slurm-keep-successful-logs: true
 
 # Job arrays: NOT enabled. With snakemake-executor-plugin-slurm 2.8.0 (the newest release)
 # an array of simulate jobs was measured on a real SLURM to
-#   - give every task the FIRST job's mem_mb and runtime (the runs' costs differ ~64x, so
+#   - give every task the FIRST job's mem_mb and runtime (the runs' costs differ >200x, so
 #     the large runs could hit their time limit, or the small ones over-request);
 #   - make every task also check the first job's output: one failing task deleted it and
-#     failed all tasks that finished after it (upstream issue #447; also #473: array mode
-#     can leak -j slots and stall).
+#     failed all tasks that finished after it (upstream issue #447; upstream #473 also
+#     reports that array mode can leak -j slots and stall).
 # With 53 runs, plain jobs cost nothing noticeable. When a fixed plugin release is out,
 # uncomment (and re-test with ci/slurm/test-slurm-profile.sh):
 # slurm-array-jobs: "simulate"
