@@ -6,12 +6,12 @@ reservoir's downstream wall; z normal to the bed, z = 0 on the bed; gravity (g s
 ::
 
       z
-      |  reservoir_back          reservoir_front
-      |  |<-- width -->|            (x = 0)                          gate (x = L)
-      |  |             |                                               |
-      |  |   grains    |   exit of height H                            |  opening g
-      +--+-------------+-------------------- bed (μ_b) ----------------+-----> x
-        -W             0                                               L    L + 0.3: recycled
+      |store_back  reservoir_back          reservoir_front
+      |  |  store  |<-- width -->|            (x = 0)                          gate (x = L)
+      |  |         |             |                                               |
+      |  | (spare) |   grains    |   exit of height H                            |  opening g
+      +--+---------+-------------+-------------------- bed (μ_b) ----------------+-----> x
+        -2W       -W             0                                               L    L + 0.3: recycled
 
 The defaults are the YADE reference's (SCENE-NOTES.md): an incline 6 m long (4 m left no
 room for a jump at 20°: the flow leaving the reservoir needs about 2 m to thin), a reservoir
@@ -26,7 +26,11 @@ half its height (1.25 m = 3.6 H above the bed). N is conserved once the gate is 
 mass the incline gives back as its deposit settles from the static heap of the fill phase to
 the flowing one (about 50 kg at the default) returns to the reservoir; with the reference's
 1.8 m, filled to 80 %, that overfilled it and ~450 grains waited past the recycling line. The
-empty headroom costs nothing.
+empty headroom costs nothing, but a tall column of these soft grains (E = 1e6 Pa) presses
+the bottom ones into the bed: at H = 0.7 m a reservoir 2.7 m deep pushed one half a radius
+in. So the reservoir is kept at its fill level, and the grains the incline gives back wait,
+at rest, in a *store* of the same size behind the reservoir's back wall, whence they return
+when the reservoir runs short (recycling.py).
 """
 
 from __future__ import annotations
@@ -84,15 +88,22 @@ class SceneGeometry:
         """Grains whose centre passes this x are put back into the reservoir."""
         return self.incline_length + self.recycle_offset
 
+    @property
+    def store_width(self) -> float:
+        """Width of the store behind the reservoir (the reservoir's own)."""
+        return self.reservoir_width
+
     def walls(self, gate_opening: float) -> list[WallSpec]:
         """The walls, the gate's lower edge ``gate_opening`` above the bed; index 3 is the gate."""
         top = self.reservoir_height + self.slot_spacing
+        store_back = -self.reservoir_width - self.store_width
         return [
-            WallSpec("bed", "plane", (-self.reservoir_width, 0.0), (0.0, 1.0),
-                     drawn_length=self.reservoir_width + self.incline_length + self.tail_length),
-            WallSpec("reservoir_back", "plane", (-self.reservoir_width, 0.0), (1.0, 0.0), drawn_length=top),
+            WallSpec("bed", "plane", (store_back, 0.0), (0.0, 1.0),
+                     drawn_length=-store_back + self.incline_length + self.tail_length),
+            WallSpec("reservoir_back", "segment", (-self.reservoir_width, 0.0), (0.0, 1.0), top),
             WallSpec("reservoir_front", "segment", (0.0, self.H), (0.0, 1.0), top - self.H),
             WallSpec("gate", "segment", (self.x_gate, gate_opening), (0.0, 1.0), self.gate_height),
+            WallSpec("store_back", "plane", (store_back, 0.0), (1.0, 0.0), drawn_length=top),
         ]
 
 

@@ -6,13 +6,17 @@ A slot is free when no grain's centre lies within one spacing of it, so a grain 
 put there at rest overlaps nothing, neither a grain nor a wall nor a grain put in another slot.
 
 - Recycling: grains whose centre has passed the recycling line (0.3 m past the gate) are
-  moved, at rest and without spin, into free slots above the reservoir's fill level, the
-  lowest first (the shortest fall onto the heap), in random order along a row; when that
-  band is full, into the free slots below it, the highest first. The grains
-  and their radii are the same, so the number of grains and the mass are conserved exactly.
-  Grains that find no slot wait past the line and are counted (``recycle_waiting``).
+  moved, at rest and without spin, as many as the reservoir lacks of its target, into free
+  slots above the reservoir's fill level, the lowest first (the shortest fall onto the heap),
+  in random order along a row; when that band is full, into the free slots below it, the
+  highest first. The others go to the store behind the reservoir (its lowest free slots);
+  when the reservoir runs short, grains come back from the store (the highest first) into
+  its lowest free slots. The grains and their radii are the same, so the number of grains
+  and the mass are conserved exactly. Grains that find no slot wait past the line and are
+  counted (``recycle_waiting``).
 - Filling: while the reservoir holds fewer grains than its target (the fill level's area at
-  ``fill_area_fraction`` packing), new grains are created in free slots below the fill
+  ``fill_area_fraction`` packing) and the store is empty, new grains are created in free
+  slots below the fill
   level, the lowest first (so that they hardly fall), at most ``fill_rows_per_period`` rows
   of slots per period, diameters uniform in d (1 ± polydispersity). The band above the fill
   level is kept for recycling. (Filling the whole reservoir at once with a loose lattice
@@ -43,6 +47,11 @@ def slot_lattice(geometry: SceneGeometry) -> np.ndarray:
     return np.column_stack([xx.ravel(), zz.ravel()])
 
 
+def store_lattice(geometry: SceneGeometry) -> np.ndarray:
+    """The store's slots: the reservoir's lattice moved one store width upstream."""
+    return slot_lattice(geometry) - np.array([geometry.store_width, 0.0])
+
+
 def free_slot_mask(slots: np.ndarray, positions: np.ndarray, spacing: float) -> np.ndarray:
     """True for slots with no grain centre closer than ``spacing``."""
     if positions.shape[0] == 0:
@@ -59,12 +68,14 @@ def order_slots(slots: np.ndarray, candidates: np.ndarray, rng: np.random.Genera
 
 @dataclass(frozen=True)
 class Refill:
-    """One period's changes: grains moved back, grains created, and grains left waiting."""
+    """One period's changes: grains moved (recycled, or taken from the store), grains created."""
 
-    recycled_ids: np.ndarray        # (n,) ids moved into the reservoir
-    recycled_positions: np.ndarray  # (n, 2)
+    moved_ids: np.ndarray           # (n,) ids teleported
+    moved_positions: np.ndarray     # (n, 2) where to, at rest
     new_positions: np.ndarray       # (m, 2) grains to create
     new_radii: np.ndarray           # (m,)
+    recycled: int                   # grains from past the line, into the reservoir or the store
+    from_store: int                 # grains moved from the store into the reservoir
     waiting: int                    # grains past the line that found no slot
 
 
@@ -81,35 +92,49 @@ def reservoir_target(geometry: SceneGeometry, settings: SceneSettings) -> int:
 
 
 def plan_refill(positions: np.ndarray, geometry: SceneGeometry, settings: SceneSettings,
-                slots: np.ndarray, rng: np.random.Generator, create: bool) -> Refill:
-    """Decide this period's recycling and, if ``create``, filling (nothing is changed here)."""
-    ids = grains_to_recycle(positions, geometry)
+                slots: np.ndarray, store_slots: np.ndarray, rng: np.random.Generator, create: bool) -> Refill:
+    """Decide this period's recycling, store transfers and, if ``create``, filling (nothing is changed here).
+
+    The reservoir's deficit (its target minus the grains in it) is met by recycled grains
+    first, then by grains from the store (the highest first), then, if ``create`` and the
+    store is empty, by new grains; recycled grains beyond the deficit go to the store.
+    """
+    g = geometry
+    x = positions[:, 0]
+    ids = grains_to_recycle(positions, g)
     staying = np.ones(positions.shape[0], dtype=bool)
     staying[ids] = False
-    # only grains within a spacing of the reservoir's interior can block a slot
-    near = staying & (positions[:, 0] < geometry.slot_spacing)
-    free = free_slot_mask(slots, positions[near], geometry.slot_spacing)
-    in_band = slots[:, 1] >= geometry.fill_height
+    in_reservoir = staying & (x >= -g.reservoir_width) & (x < 0.0)
+    in_store = staying & (x < -g.reservoir_width)
+    deficit = reservoir_target(g, settings) - int(np.count_nonzero(in_reservoir))
+    columns = int(np.count_nonzero(slots[:, 1] == slots[0, 1]))
+    fill_cap = settings.fill_rows_per_period * columns
+
+    # only grains within a spacing of a box's interior can block its slots
+    free = free_slot_mask(slots, positions[staying & (x > -g.reservoir_width - g.slot_spacing)
+                                           & (x < g.slot_spacing)], g.slot_spacing)
+    store_free = free_slot_mask(store_slots, positions[staying & (x < -g.reservoir_width + g.slot_spacing)],
+                                g.slot_spacing)
+    in_band = slots[:, 1] >= g.fill_height
     band = order_slots(slots, np.flatnonzero(free & in_band), rng)
     below = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[::-1]
-    candidates = np.concatenate([band, below])
-    n_moved = min(ids.size, candidates.size)
-    moved, used = ids[:n_moved], candidates[:n_moved]
-    free[used] = False
+    into_reservoir = np.concatenate([band, below])[: max(min(deficit, ids.size), 0)]
+    free[into_reservoir] = False
+    rest = ids[into_reservoir.size:]
+    into_store = order_slots(store_slots, np.flatnonzero(store_free), rng)[: rest.size]
+    waiting = rest.size - into_store.size
+    deficit -= into_reservoir.size
 
-    new_positions = np.zeros((0, 2))
-    new_radii = np.zeros(0)
-    if create:
-        # grains still waiting past the line belong to the reservoir: creating more would overfill it
-        in_reservoir = int(np.count_nonzero(positions[staying, 0] < 0.0)) + ids.size
-        wanted = reservoir_target(geometry, settings) - in_reservoir
-        columns = int(np.count_nonzero(slots[:, 1] == slots[0, 1]))
-        wanted = min(wanted, settings.fill_rows_per_period * columns)
-        if wanted > 0:
-            chosen = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[:wanted]
-            new_positions = slots[chosen]
-            new_radii = grain_radii(chosen.size, geometry, settings, rng)
-    return Refill(moved, slots[used], new_positions, new_radii, int(ids.size - n_moved))
+    creation = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[: max(min(deficit, fill_cap), 0)]
+    store_ids = np.flatnonzero(in_store)
+    taken = store_ids[np.argsort(-positions[store_ids, 1], kind="stable")][: creation.size]
+    refill_slots, new_slots = creation[: taken.size], creation[taken.size:]
+    if not create or waiting:
+        new_slots = new_slots[:0]
+    moved_ids = np.concatenate([ids[: into_reservoir.size], rest[: into_store.size], taken])
+    moved_positions = np.vstack([slots[into_reservoir], store_slots[into_store], slots[refill_slots]])
+    return Refill(moved_ids, moved_positions, slots[new_slots], grain_radii(new_slots.size, g, settings, rng),
+                  recycled=into_reservoir.size + into_store.size, from_store=taken.size, waiting=waiting)
 
 
 def incline_prefill(geometry: SceneGeometry, settings: SceneSettings) -> np.ndarray:

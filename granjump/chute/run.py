@@ -28,7 +28,7 @@ from granjump.chute.phases import (MEASURE, MEASURED, PHASE_NAMES, Observation, 
                                    failed_criteria, window_is_steady)
 from granjump.chute.progress import Progress
 from granjump.chute.recycling import (grain_radii, holdup_mass, incline_prefill, net_crossing_mass, plan_refill,
-                                      reservoir_target, slot_lattice)
+                                      reservoir_target, slot_lattice, store_lattice)
 from granjump.chute.sampling import TimeSeries, snapshot_due
 from granjump.chute.settings import RunParameters, SceneSettings, time_step
 from granjump.chute.toe import ToeTracker
@@ -41,7 +41,7 @@ from granjump.provenance import atomic_output, provenance_attrs
 LOG = logging.getLogger("granjump.chute")
 
 #: Version of the checkpoint's layout; a checkpoint of another version is not resumed.
-CHECKPOINT_VERSION = 4
+CHECKPOINT_VERSION = 5
 
 
 def engine_walls(specs: list[WallSpec], friction: float) -> list[Wall]:
@@ -82,6 +82,7 @@ class JumpRun:
                         -settings.gravity_m_s2 * math.cos(params.zeta_rad))
         self.grain_mass = float(self.law.mass(0.5 * params.d_m))
         self.slots = slot_lattice(self.geometry)
+        self.store_slots = store_lattice(self.geometry)
         g = self.geometry
         cell = settings.surface_cell_over_d * params.d_m
         self.surface_edges = np.arange(0.0, g.x_gate + 0.5 * cell, cell)
@@ -109,7 +110,8 @@ class JumpRun:
 
     def _first_grains(self) -> None:
         """Create the first grains, in the reservoir and against the gate, and the engine around them."""
-        refill = plan_refill(np.zeros((0, 2)), self.geometry, self.settings, self.slots, self.rng, create=True)
+        refill = plan_refill(np.zeros((0, 2)), self.geometry, self.settings, self.slots, self.store_slots, self.rng,
+                             create=True)
         deposit = incline_prefill(self.geometry, self.settings)
         positions = np.vstack([refill.new_positions, deposit])
         radii = np.concatenate([refill.new_radii, grain_radii(deposit.shape[0], self.geometry, self.settings, self.rng)])
@@ -172,9 +174,9 @@ class JumpRun:
         if self.phases.phase == MEASURE and phase_before != MEASURE:
             self._start_measuring()
 
-        refill = plan_refill(positions, g, s, self.slots, self.rng, create=self.phases.creating)
-        if refill.recycled_ids.size:
-            sim.teleport(refill.recycled_ids, refill.recycled_positions)
+        refill = plan_refill(positions, g, s, self.slots, self.store_slots, self.rng, create=self.phases.creating)
+        if refill.moved_ids.size:
+            sim.teleport(refill.moved_ids, refill.moved_positions)
         if refill.new_radii.size:
             sim.add_particles(refill.new_positions, refill.new_radii)
         self.x_before = sim.positions[:, 0]
@@ -187,8 +189,10 @@ class JumpRun:
             toe_position=reading.position, incoming_depth=reading.incoming_depth,
             kinetic_energy=sim.kinetic_energy(), overlap_max=overlap_max, overlap_p99=overlap_p99,
             n_contacts=sim.contact_count(), n_particles=sim.n_particles,
-            n_recycled=refill.recycled_ids.size, n_created=refill.new_radii.size, recycle_waiting=refill.waiting,
-            reservoir_grains=int(np.count_nonzero(self.x_before < 0.0)),
+            n_recycled=refill.recycled, n_from_store=refill.from_store, n_created=refill.new_radii.size,
+            recycle_waiting=refill.waiting,
+            reservoir_grains=int(np.count_nonzero((self.x_before >= -g.reservoir_width) & (self.x_before < 0.0))),
+            store_grains=int(np.count_nonzero(self.x_before < -g.reservoir_width)),
         )
 
     # --- measuring -----------------------------------------------------------------------------

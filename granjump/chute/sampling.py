@@ -31,10 +31,12 @@ TIME_SERIES = {
     "overlap_p99": ("1", "99th percentile of the overlaps at the period's end divided by the smaller radius", "f8"),
     "n_contacts": ("1", "number of contacts at the period's end", "i8"),
     "n_particles": ("1", "number of grains", "i8"),
-    "n_recycled": ("1", "grains put back into the reservoir at the period's end", "i8"),
+    "n_recycled": ("1", "grains from past the recycling line put into the reservoir or the store", "i8"),
+    "n_from_store": ("1", "grains moved from the store into the reservoir at the period's end", "i8"),
     "n_created": ("1", "grains created in the reservoir at the period's end", "i8"),
     "recycle_waiting": ("1", "grains past the recycling line that found no free slot", "i8"),
-    "reservoir_grains": ("1", "grains in the reservoir (centre upstream of the exit) at the period's end", "i8"),
+    "reservoir_grains": ("1", "grains in the reservoir (between its back wall and the exit) at the period's end", "i8"),
+    "store_grains": ("1", "grains waiting in the store behind the reservoir at the period's end", "i8"),
 }
 
 
