@@ -110,18 +110,24 @@ def plan_refill(positions: np.ndarray, geometry: SceneGeometry, settings: SceneS
     columns = int(np.count_nonzero(slots[:, 1] == slots[0, 1]))
     fill_cap = settings.fill_rows_per_period * columns
 
-    # only grains within a spacing of a box's interior can block its slots
-    free = free_slot_mask(slots, positions[staying & (x > -g.reservoir_width - g.slot_spacing)
-                                           & (x < g.slot_spacing)], g.slot_spacing)
-    store_free = free_slot_mask(store_slots, positions[staying & (x < -g.reservoir_width + g.slot_spacing)],
-                                g.slot_spacing)
+    # only grains within a spacing of a box's interior can block its slots; a box that takes
+    # no grain this period is not searched
+    if deficit > 0:
+        free = free_slot_mask(slots, positions[staying & (x > -g.reservoir_width - g.slot_spacing)
+                                               & (x < g.slot_spacing)], g.slot_spacing)
+    else:
+        free = np.zeros(slots.shape[0], dtype=bool)
     in_band = slots[:, 1] >= g.fill_height
     band = order_slots(slots, np.flatnonzero(free & in_band), rng)
     below = order_slots(slots, np.flatnonzero(free & ~in_band), rng)[::-1]
     into_reservoir = np.concatenate([band, below])[: max(min(deficit, ids.size), 0)]
     free[into_reservoir] = False
     rest = ids[into_reservoir.size:]
-    into_store = order_slots(store_slots, np.flatnonzero(store_free), rng)[: rest.size]
+    into_store = np.zeros(0, dtype=np.int64)
+    if rest.size:
+        store_free = free_slot_mask(store_slots, positions[staying & (x < -g.reservoir_width + g.slot_spacing)],
+                                    g.slot_spacing)
+        into_store = order_slots(store_slots, np.flatnonzero(store_free), rng)[: rest.size]
     waiting = rest.size - into_store.size
     deficit -= into_reservoir.size
 
