@@ -416,7 +416,9 @@ def simulate(params: RunParameters, settings: SceneSettings, output: str | Path,
     with atomic_output(output) as tmp:
         writer = SimWriter(tmp, input_attributes(run))
         try:
-            writer.append(run.series)
+            writer.append(run.series, force=True)
+            particle_steps = float(np.sum(run.series.array("n_particles"))) * settings.control_period_steps
+            recorded = len(run.series)
             while not run.phases.state.finished:
                 was_measuring = run.phases.phase == MEASURE
                 run.period()
@@ -425,11 +427,12 @@ def simulate(params: RunParameters, settings: SceneSettings, output: str | Path,
                     progress.retarget(run.phases.state.phase_end)
                 now = wallclock.perf_counter()
                 wall = wall_before + now - started
-                row = run.series.row(-1) if len(run.series) else {}
-                if row:
-                    rate = float(np.sum(run.series.array("n_particles"))) * settings.control_period_steps / wall
+                if len(run.series) > recorded:   # a period that blew up records nothing
+                    recorded = len(run.series)
+                    row = run.series.row(-1)
+                    particle_steps += row["n_particles"] * settings.control_period_steps
                     progress.update(row["time"], PHASE_NAMES[run.phases.phase], row["inflow"], row["outflow"],
-                                    row["gate_opening"], rate)
+                                    row["gate_opening"], particle_steps / wall)
                 if now - last_checkpoint >= settings.checkpoint_every_s and not run.phases.state.finished:
                     state = run.state()
                     state["wall_time_s"] = wall
@@ -440,6 +443,7 @@ def simulate(params: RunParameters, settings: SceneSettings, output: str | Path,
             cpu = cpu_before + wallclock.process_time() - cpu_started
             status, reason, figures, nonuniformity, mean = run.outcome()
             attrs = outcome_attributes(run, status, reason, figures, nonuniformity, wall, cpu)
+            writer.append(run.series, force=True)
             particles, surface = _final_arrays(run)
             walls = [(w.name, *w.end_points()) for w in run.geometry.walls(run.gate.state.opening)]
             writer.finish(attrs, surface, mean, run.fields.grid.x, run.fields.grid.z, particles, walls)

@@ -3,7 +3,8 @@
 The file is written under a temporary name (``granjump.provenance.atomic_output``) and renamed
 only once complete, so a killed run never leaves a file that looks finished. While the run
 goes on, each period's record is appended along the unlimited ``time`` dimension and the file
-is synced every ``SYNC_PERIODS`` periods, so a long run can be watched from its ``.part``.
+is synced every ``SYNC_PERIODS`` periods (records are written in batches of ``WRITE_PERIODS``),
+so a long run can be watched from its ``.part``.
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ import numpy as np
 from granjump.chute.sampling import TIME_SERIES, TimeSeries
 from granjump.fields import FIELDS_X, FIELDS_ZX
 
-#: Periods between syncs of the streamed file.
-SYNC_PERIODS = 50
+#: Periods gathered before they are written to the streamed file, and between its syncs.
+WRITE_PERIODS = 20
+SYNC_PERIODS = 100
 _COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
 
 #: units and long_name of the fields, the surface, the particles and the walls
@@ -84,10 +86,11 @@ class SimWriter:
         phase.flag_meanings = "fill open settle measure"
         self.written = 0
 
-    def append(self, series: TimeSeries) -> None:
-        """Write the periods of ``series`` not yet in the file."""
+    def append(self, series: TimeSeries, force: bool = False) -> None:
+        """Write the periods of ``series`` not yet in the file, once ``WRITE_PERIODS`` have gathered
+        (or at once with ``force``)."""
         n = len(series)
-        if n == self.written:
+        if n == self.written or (n - self.written < WRITE_PERIODS and not force):
             return
         for name in TIME_SERIES:
             self.ds[name][self.written:n] = series.array(name)[self.written:n]
