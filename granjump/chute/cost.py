@@ -3,8 +3,10 @@
 N is the reservoir's target count plus the incline's expected load: an incoming layer of
 ``COST_INCOMING_OVER_H`` H over the toe's target distance and a deposit of
 ``COST_DEPOSIT_OVER_H`` H from there to the gate, at the reservoir's packing. The factors are
-calibrated on the default run (ζ = 20°, H = 0.35 m, d = 4 cm: 2951 grains, of which 789 are
-the reservoir's target; the deposit of the fill phase, higher than the flowing one, sets N).
+calibrated on the default run (ζ = 20°, H = 0.35 m, d = 4 cm: about 2950 grains, of which 789
+fill the reservoir and some 570 wait in the store: the deposit of the fill phase, higher than
+the flowing one, sets N), and on ζ = 30° and 40° (3677 and 4479 grains); H = 0.7 m gave 5478
+(estimate 5913).
 Steps are those of the maximum simulated time, an upper bound for a time limit: the default
 run measured its jump after 38.4 s of the 120 s allowed.
 """
@@ -17,9 +19,12 @@ from granjump.chute.geometry import scene_geometry
 from granjump.chute.recycling import reservoir_target
 from granjump.chute.settings import RunParameters, scene_settings, time_step
 
-#: Mean depth of the incoming flow and of the deposit behind the jump, in units of H.
+#: Mean depth of the incoming flow and of the deposit behind the jump at 20°, in units of H,
+#: and the deposit's growth per degree of slope (it stood 1.4 times deeper at 30°, 1.8 at 40°).
 COST_INCOMING_OVER_H = 0.6
 COST_DEPOSIT_OVER_H = 2.5
+COST_REFERENCE_SLOPE_DEG = 20.0
+COST_DEPOSIT_PER_DEG = 0.04
 
 
 def estimate_cost(params: dict, scene_overrides: dict | None = None) -> dict:
@@ -33,8 +38,8 @@ def estimate_cost(params: dict, scene_overrides: dict | None = None) -> dict:
     p = settings.polydispersity
     disc = math.pi * run.d_m ** 2 * (1.0 + p * p / 3.0) / 4.0
     x_toe = settings.toe_target_fraction * geometry.incline_length
-    incline_area = run.H_m * (COST_INCOMING_OVER_H * x_toe
-                              + COST_DEPOSIT_OVER_H * (geometry.incline_length - x_toe))
+    deposit = COST_DEPOSIT_OVER_H * (1.0 + COST_DEPOSIT_PER_DEG * (run.zeta_deg - COST_REFERENCE_SLOPE_DEG))
+    incline_area = run.H_m * (COST_INCOMING_OVER_H * x_toe + deposit * (geometry.incline_length - x_toe))
     n_particles = reservoir_target(geometry, settings) + int(settings.fill_area_fraction * incline_area / disc)
     steps = round(settings.max_time_s / time_step(settings, run.d_m))
     return {"n_particles": n_particles, "steps": steps, "particle_steps": n_particles * steps}
