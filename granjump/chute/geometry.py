@@ -28,7 +28,8 @@ the flowing one (about 50 kg at the default) returns to the reservoir; with the 
 1.8 m, filled to 80 %, that overfilled it and ~450 grains waited past the recycling line. The
 empty headroom costs nothing, but a tall column of these soft grains (E = 1e6 Pa) presses
 the bottom ones into the bed: at H = 0.7 m a reservoir 2.7 m deep pushed one half a radius
-in. So the reservoir is kept at its fill level, and the grains the incline gives back wait,
+in, and at H = 1.1 m one 2.75 m deep did the same: the fill level is capped at 2 m
+(``reservoir_fill_max_m``). So the reservoir is kept at its fill level, and the grains the incline gives back wait,
 at rest, in a *store* of the same size behind the reservoir's back wall, whence they return
 when the reservoir runs short (recycling.py).
 """
@@ -122,7 +123,7 @@ def scene_geometry(params: RunParameters, settings: SceneSettings) -> SceneGeome
         incline_length=settings.incline_length_m,
         reservoir_width=width,
         reservoir_height=height,
-        fill_height=settings.reservoir_fill_fraction * height,
+        fill_height=min(settings.reservoir_fill_fraction * height, settings.reservoir_fill_max_m),
         gate_height=max(settings.gate_height_min_m, settings.gate_height_over_H * H),
         tail_length=settings.tail_length_m,
         recycle_offset=settings.recycle_offset_m,
@@ -143,8 +144,9 @@ def check_geometry(geometry: SceneGeometry, settings: SceneSettings) -> None:
     if g.fill_height <= g.H:
         raise InputError(
             f"H = {g.H:g} m is not below the reservoir's fill level {g.fill_height:.4g} m "
-            f"(height {g.reservoir_height:.4g} m x fill fraction {settings.reservoir_fill_fraction:g}); "
-            f"use H < {g.fill_height:.4g} m or raise scene.reservoir_height_min_m")
+            f"(height {g.reservoir_height:.4g} m x fill fraction {settings.reservoir_fill_fraction:g}, "
+            f"at most {settings.reservoir_fill_max_m:g} m); use H < {g.fill_height:.4g} m or raise "
+            "scene.reservoir_height_min_m")
     if g.reservoir_width < settings.min_reservoir_width_over_d * g.d_max:
         raise InputError(
             f"scene.reservoir_width_min_m gives a reservoir {g.reservoir_width:.4g} m wide, under "

@@ -67,6 +67,7 @@ class SceneSettings:
     reservoir_height_min_m: float = 2.5
     reservoir_height_over_H: float = 5.0
     reservoir_fill_fraction: float = 0.5
+    reservoir_fill_max_m: float = 2.0
     fill_area_fraction: float = 0.8
     gate_height_min_m: float = 3.0
     gate_height_over_H: float = 3.0
