@@ -56,8 +56,9 @@ presets:
   quick:
     description: >-
       Four runs (the default, and one each varying slope, opening and friction) with a
-      measuring phase of half a flow-through time instead of two, and at most 60 s
-      simulated; the same rules and figures, for CI and a first look.
+      measuring phase of one flow-through time instead of two (half of one was too short
+      to meet the 3 % flux criterion at the default), and at most 60 s simulated; the same
+      rules and figures, for CI and a first look.
     sweeps:
       slope:
         parameter: zeta_deg
@@ -69,7 +70,7 @@ presets:
         parameter: mu
         values: [0.3]
     scene:
-      measure_flow_throughs: 0.5
+      measure_flow_throughs: 1.0
       max_time_s: 60.0
 
 # Cluster and scheduler requests, estimated per run from the scene's cost model
@@ -82,8 +83,9 @@ resources:
   mem_mb_per_particle: 0.01        # MB per grain: a margin for the particle arrays, not measured at large N
 
 # The summary: which simulation outcomes (sim.nc `status`) count in the means over seeds
-# and in the figures. `thin_incoming` runs met every steady criterion, but their incoming
-# flow is thinner than scene.thin_incoming_grains grains, so its depth is less certain.
+# and in the figures. A `thin_incoming` run (incoming flow thinner than
+# scene.thin_incoming_grains grains; the default point itself is about 4.5-4.8 grains deep)
+# counts only where its measuring phase met every steady criterion (steady_criteria_met = 1).
 summary:
   usable_statuses: [steady, thin_incoming]
 

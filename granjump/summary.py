@@ -134,8 +134,11 @@ def summarise(design: pd.DataFrame, jump_paths: Iterable[str | Path]) -> tuple[p
 
 
 def usable(table: pd.DataFrame, statuses: Iterable[str] = DEFAULT_USABLE_STATUSES) -> pd.Series:
-    """Runs whose numbers count: a simulation status among ``statuses``, analysis ok or partial."""
-    return table["status"].isin(list(statuses)) & table["analysis_status"].isin(USABLE_ANALYSIS)
+    """Runs whose numbers count: a simulation status among ``statuses``, analysis ok or partial,
+    and a measuring phase that met every steady criterion (``steady_criteria_met``; a
+    ``thin_incoming`` run may have failed them)."""
+    steady = table["steady_criteria_met"] != 0 if "steady_criteria_met" in table else True
+    return table["status"].isin(list(statuses)) & table["analysis_status"].isin(USABLE_ANALYSIS) & steady
 
 
 def points(table: pd.DataFrame, meta: Mapping[str, tuple[str, str]],

@@ -180,3 +180,9 @@ def test_the_usable_statuses_decide_what_the_means_count(tmp_path):
     assert list(pd.read_csv(tmp_path / "p.csv")["n_seeds"]) == [1, 0, 0, 1]
     assert summary_main([*common, "--usable-status", "steady", "--usable-status", "thin_incoming"]) == 0
     assert list(pd.read_csv(tmp_path / "p.csv")["n_seeds"]) == [1, 1, 0, 1]
+    with xr.open_dataset(jumps[1]) as jump:  # a thin incoming flow whose measurement was not steady
+        unsteady = jump.load()
+    unsteady.attrs["steady_criteria_met"] = 0
+    unsteady.to_netcdf(jumps[1])
+    assert summary_main([*common, "--usable-status", "steady", "--usable-status", "thin_incoming"]) == 0
+    assert list(pd.read_csv(tmp_path / "p.csv")["n_seeds"]) == [1, 0, 0, 1]
