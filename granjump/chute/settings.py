@@ -132,7 +132,11 @@ class SceneSettings:
     field_dz_over_d: float = 0.5
 
     # --- guards and bounds of the input ---
-    blowup_overlap: float = 0.5
+    # The blow-up guard: largest overlap / smaller radius. At 0.5, six of the first sweep's
+    # runs (H = 0.7 m at 30-40 degrees, H = 1.0 m) stopped on a single grain at 0.500-0.501,
+    # in the 2-3 m deep deposit against the gate, where the per-period largest overlap of
+    # these soft grains (E = 1e6 Pa) runs at 0.45-0.49 in runs that stay well behaved.
+    blowup_overlap: float = 0.6
     min_H_over_d: float = 4.0
     min_reservoir_width_over_d: float = 5.0
 
