@@ -13,7 +13,7 @@ import sys
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from granjump.design import RUN_ID_REGEX, expand_design, scene_overrides
+from granjump.design import RUN_ID_REGEX, expand_design, scene_arguments, scene_overrides
 from granjump.design.cost import estimate_run_cost, job_resources, priorities
 from granjump.design.validation import validate_config
 from granjump.errors import InputError
@@ -35,7 +35,6 @@ try:
 except InputError as err:
     raise WorkflowError(str(err)) from None
 
-CONFIG_FILE = workflow.configfiles[-1]  # `granjump simulate` reads its scene settings from it
 PRESET = config.get("preset")
 # A preset writes under its own folder, so its short runs never stand in for the full design's.
 RESULTS = f"results/{PRESET}" if PRESET else "results"

@@ -18,6 +18,7 @@ from __future__ import annotations
 import copy
 import math
 import re
+import shlex
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -133,6 +134,25 @@ def effective_config(config: Mapping[str, Any], preset: str | None = None) -> di
 def scene_overrides(config: Mapping[str, Any], preset: str | None = None) -> dict[str, Any]:
     """The scene settings the simulation should use: ``scene`` with the preset's ``scene`` over it."""
     return dict(effective_config(config, preset).get("scene") or {})
+
+
+def scene_arguments(overrides: Mapping[str, Any]) -> str:
+    """The ``granjump simulate`` options that apply scene ``overrides``: ``--set name=value`` each.
+
+    Floats are written so that YAML 1.1 (which ``--set`` parses) reads them back as floats:
+    always with a decimal point, and an exponent with its sign (``1.0e-05``).
+    """
+    def text(value: Any) -> str:
+        if isinstance(value, bool) or not isinstance(value, float):
+            return str(value)
+        mantissa, _, exponent = repr(value).partition("e")
+        if "." not in mantissa and mantissa not in ("inf", "-inf", "nan"):
+            mantissa += ".0"
+        if not exponent:
+            return mantissa
+        return f"{mantissa}e{exponent if exponent[0] in '+-' else '+' + exponent}"
+
+    return " ".join(f"--set {shlex.quote(f'{name}={text(value)}')}" for name, value in overrides.items())
 
 
 def expand_design(config: Mapping[str, Any], preset: str | None = None) -> list[dict[str, Any]]:

@@ -156,3 +156,17 @@ def test_a_bad_scene_setting_stops_the_workflow_before_any_job(workdir):
     assert result.returncode != 0
     assert "unknown scene setting 'incline_lenght_m'" in result.stdout + result.stderr
     assert not (workdir / "results").exists()
+
+
+def test_scene_settings_reach_the_simulation_from_every_config_source(workdir):
+    """The preset's scene, a --configfile's and a --config override all end up in simulate's command."""
+    run_file = "results/quick/runs/zeta20_H0.35_d4_mu0.5_e0.5/sim.nc"
+    quick = snakemake(workdir, "-n", "-p", "--config", "preset=quick", "--", run_file)
+    assert quick.returncode == 0, quick.stderr
+    assert "--set measure_flow_throughs=1.0 --set max_time_s=60.0" in quick.stdout
+    extra = workdir / "extra.yaml"
+    extra.write_text("scene:\n  incline_length_m: 7.0\n")
+    own = snakemake(workdir, "-n", "-p", "--configfile", str(extra), "--",
+                    "results/runs/zeta20_H0.35_d4_mu0.5_e0.5/sim.nc")
+    assert own.returncode == 0, own.stderr
+    assert "--set incline_length_m=7.0" in own.stdout

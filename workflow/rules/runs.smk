@@ -10,9 +10,7 @@ rule simulate:
         f"{LOGS}/simulate/{{run}}.log",
     params:
         seed=lambda wildcards: RUNS[wildcards.run]["seed"],
-        config_file=CONFIG_FILE,
-        preset=f"--preset {PRESET}" if PRESET else "",
-        scene=SCENE,  # not in the command (simulate reads the config file), but a change reruns
+        scene=scene_arguments(SCENE),  # the scene overrides of every config source, preset included
     threads: 1
     resources:
         mem_mb=lambda wildcards: JOB_RESOURCES[wildcards.run]["mem_mb"],
@@ -20,7 +18,7 @@ rule simulate:
     priority: lambda wildcards: PRIORITY[wildcards.run]
     shell:
         "NUMBA_NUM_THREADS={threads} {PYTHON:q} -m granjump simulate --run-id {wildcards.run}"
-        " --config {params.config_file:q} {params.preset} --seed {params.seed} -o {output:q} > {log:q} 2>&1"
+        " {params.scene} --seed {params.seed} -o {output:q} > {log:q} 2>&1"
 
 
 rule analyse:
