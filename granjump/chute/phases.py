@@ -13,6 +13,14 @@
   needs the fields).
 - **measure** (3): the outer loop and the creation of grains stop (N is constant); fields and
   100 free-surface snapshots are sampled for ``measure_flow_throughs`` flow-through times.
+  The runner then judges the measurement with the fields (:func:`final_status`) and hands
+  its verdict to :meth:`PhaseMachine.judge_measurement`. A measurement that missed the steady
+  criteria (status ``not_steady``, or ``thin_incoming`` with a criterion missed) is rejected
+  and the run goes back to **settle**, the outer loop trimming again, when attempts remain
+  (``max_measure_attempts``) and the time left before ``max_time_s`` holds another settle
+  window and a whole measuring phase (both of the rejected attempt's length); the next steady
+  window starts a new attempt, which measures afresh. Otherwise the verdict ends the run.
+  Attempts are numbered from 1 (``measure_attempts`` counts those started).
 
 A flow-through time is the hold-up mass over the filtered inflow, T = M / Q_in (the time the
 incline takes to replace its content), evaluated when a phase starts.
@@ -29,7 +37,7 @@ inflow stays under ``flow_stop_fraction`` of its peak for ``flow_stop_s``), ``no
 toe found, in the fill phase within ``fill_max_s`` or in most of the measuring phase, a
 toe at the reservoir's exit, or a subcritical incoming flow, Fr < ``min_incoming_froude``), ``thin_incoming`` (incoming depth under
 ``thin_incoming_grains`` grains), ``not_steady`` (``max_time_s`` reached first, or criteria
-missed), and ``blow_up`` (set by the runner).
+missed by the last measurement allowed), and ``blow_up`` (set by the runner).
 """
 
 from __future__ import annotations
@@ -45,6 +53,8 @@ FILL, OPEN, SETTLE, MEASURE = 0, 1, 2, 3
 PHASE_NAMES = ("fill", "open", "settle", "measure")
 #: The provisional status of a run whose measuring phase ended; the runner judges it.
 MEASURED = "measured"
+#: Verdicts that, with a steady criterion missed, send the run back to settling while it may.
+REMEASURED_STATUSES = ("not_steady", "thin_incoming")
 
 
 @dataclass(frozen=True)
@@ -71,8 +81,10 @@ class PhaseState:
     finished: bool = False
     status: str = ""
     reason: str = ""
-    measure_start: float = math.nan
+    measure_start: float = math.nan      # of the last measuring attempt
     measure_end: float = math.nan
+    measure_attempts: int = 0            # measuring phases started
+    last_rejection: str = ""             # why the last rejected measurement was rejected
     phase_starts: dict = field(default_factory=dict)
 
 
@@ -240,7 +252,8 @@ class PhaseMachine:
             st.phase_end = time + self.settings.open_flow_throughs * st.flow_through_time
         elif phase == MEASURE:  # a whole number of periods, so that its samples can be planned
             st.phase_end = time + self.measure_periods() * self.period_s
-            st.measure_start = time
+            st.measure_start, st.measure_end = time, math.nan
+            st.measure_attempts += 1
         else:
             st.phase_end = math.inf
 
@@ -295,6 +308,28 @@ class PhaseMachine:
             st.measure_end = obs.time
             self.finish(MEASURED, "")  # the runner judges the measurement with the fields
         if not st.finished and obs.time >= s.max_time_s:
+            rejected = f"; {st.last_rejection}" if st.last_rejection else ""
             self.finish("not_steady", f"max_time_s = {s.max_time_s:g} s reached in the "
-                                      f"{PHASE_NAMES[st.phase]} phase before a steady measurement ended")
+                                      f"{PHASE_NAMES[st.phase]} phase before a steady measurement ended{rejected}")
         return opened
+
+    def judge_measurement(self, status: str, reason: str, criteria_missed: bool, obs: Observation) -> bool:
+        """Take the runner's verdict on the measuring phase that just ended (the run stands
+        ``MEASURED``, ``obs`` its last period): end the run with it, or reject the measurement
+        and go back to settling. Return True when settling resumes.
+
+        A verdict in ``REMEASURED_STATUSES`` with ``criteria_missed`` is rejected while fewer than
+        ``max_measure_attempts`` attempts have started and another settle window and measuring
+        phase, at this attempt's flow-through time, end by ``max_time_s``.
+        """
+        s, st = self.settings, self.state
+        again_by = obs.time + self.settle_window() + self.measure_periods() * self.period_s
+        if not (status in REMEASURED_STATUSES and criteria_missed and st.measure_attempts < s.max_measure_attempts
+                and again_by <= s.max_time_s):
+            self.finish(status, reason)
+            return False
+        st.finished, st.status, st.reason = False, "", ""
+        st.last_rejection = (f"measuring attempt {st.measure_attempts} of {s.max_measure_attempts} "
+                             f"(t = {st.measure_start:.2f}-{st.measure_end:.2f} s) was rejected: {reason}")
+        self._enter(SETTLE, obs.time, obs)
+        return True

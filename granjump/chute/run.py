@@ -4,9 +4,10 @@ A control period is ``control_period_steps`` = 150 engine steps in one Numba cal
 measuring, in calls of ``field_sample_steps`` = 50 with the fields sampled after each; the
 gate moves to its new opening at the period's start (by at most 0.1 d). After each period
 the runner measures the fluxes, hold-up and toe, lets the phase machine and the controller
-decide, records the period, recycles and creates grains, and, every ``checkpoint_every_s`` of
-wall time, writes a checkpoint. :class:`JumpRun` holds the whole state; :func:`simulate`
-drives it to an outcome and writes sim.nc.
+decide, recycles and creates grains, records the period, judges a measuring phase that has
+just ended (a rejected one is logged, and the next attempt samples its fields and snapshots
+afresh), and, every ``checkpoint_every_s`` of wall time, writes a checkpoint. :class:`JumpRun`
+holds the whole state; :func:`simulate` drives it to an outcome and writes sim.nc.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ from granjump.provenance import atomic_output, provenance_attrs
 LOG = logging.getLogger("granjump.chute")
 
 #: Version of the checkpoint's layout; a checkpoint of another version is not resumed.
-CHECKPOINT_VERSION = 5
+CHECKPOINT_VERSION = 6
 
 
 def engine_walls(specs: list[WallSpec], friction: float) -> list[Wall]:
@@ -181,8 +182,10 @@ class JumpRun:
             sim.add_particles(refill.new_positions, refill.new_radii)
         self.x_before = sim.positions[:, 0]
 
+        st = self.phases.state
         self.series.append(
-            time=sim.time, phase=phase_before, gate_opening=self.gate.state.opening,
+            time=sim.time, phase=phase_before, measure_attempt=st.measure_attempts if phase_before == MEASURE else 0,
+            gate_opening=self.gate.state.opening,
             inflow=self.gate.state.inflow, inflow_raw=inflow_raw,
             outflow=self.gate.state.outflow, outflow_raw=outflow_raw,
             holdup_mass=holdup, holdup_setpoint=self.gate.state.setpoint if self.gate.state.is_open else math.nan,
@@ -194,11 +197,15 @@ class JumpRun:
             reservoir_grains=int(np.count_nonzero((self.x_before >= -g.reservoir_width) & (self.x_before < 0.0))),
             store_grains=int(np.count_nonzero(self.x_before < -g.reservoir_width)),
         )
+        if st.status == MEASURED:
+            self._judge_measurement(obs)
 
     # --- measuring -----------------------------------------------------------------------------
 
     def _start_measuring(self) -> None:
+        """Begin a measuring attempt: fields, snapshots and sample counts start afresh."""
         self.fields = FieldAccumulator(self._field_grid(), bed_wall=BED_WALL)
+        self.snapshots, self.snapshot_times, self.measure_samples = [], [], 0
         self.planned_samples = self.phases.measure_periods() * len(self.chunks(measuring=True))
 
     def _field_grid(self) -> FieldGrid:
@@ -217,10 +224,10 @@ class JumpRun:
             self.snapshots.append(highest_grain_top(positions, radii, self.surface_edges))
             self.snapshot_times.append(sim.time)
 
-    def _window(self, t0: float, phase: int | None = None) -> dict[str, np.ndarray]:
-        """The periods after ``t0`` (or, given ``phase``, those of that phase)."""
-        time = self.series.array("time")
-        keep = time > t0 if phase is None else self.series.array("phase") == phase
+    def _window(self, t0: float, attempt: int | None = None) -> dict[str, np.ndarray]:
+        """The periods after ``t0`` (or, given ``attempt``, those of that measuring attempt)."""
+        keep = (self.series.array("time") > t0 if attempt is None
+                else self.series.array("measure_attempt") == attempt)
         return {name: self.series.array(name)[keep] for name in
                 ("time", "inflow_raw", "outflow_raw", "holdup_mass", "toe_position", "incoming_depth")}
 
@@ -233,12 +240,24 @@ class JumpRun:
 
     # --- the outcome ---------------------------------------------------------------------------
 
-    def outcome(self) -> tuple[str, str, dict[str, float], float, dict]:
-        """(status, reason, steady figures, flux non-uniformity, mean fields) of a finished run."""
+    def _judge_measurement(self, obs: Observation) -> None:
+        """Judge the measuring attempt that ended this period; the phase machine ends the run
+        with the verdict or, rejecting it, goes back to settling (logged)."""
+        s, g = self.settings, self.geometry
+        figures, nonuniformity, _ = self._measurement()
+        status, reason = final_status(figures, nonuniformity, self.params.d_m, g.incline_length, s,
+                                      figures["incoming_froude"])
+        missed = bool(failed_criteria(figures, s, nonuniformity))
+        if self.phases.judge_measurement(status, reason, missed, obs):
+            LOG.warning("t = %.2f s: %s; settling again (%.2f s of max_time_s = %g s left)",
+                        obs.time, self.phases.state.last_rejection, s.max_time_s - obs.time, s.max_time_s)
+
+    def _measurement(self) -> tuple[dict[str, float], float, dict]:
+        """(steady figures, flux non-uniformity, mean fields) over the last measuring attempt."""
         s, g, d = self.settings, self.geometry, self.params.d_m
         st = self.phases.state
-        if np.any(self.series.array("phase") == MEASURE):
-            window = self._window(-math.inf, MEASURE)
+        if st.measure_attempts:
+            window = self._window(-math.inf, st.measure_attempts)
         else:  # judged over the last settle window, or the whole run if none was defined
             span = self.phases.settle_window() if math.isfinite(st.flow_through_time) else math.inf
             window = self._window(self.sim.time - span)
@@ -253,10 +272,13 @@ class JumpRun:
         figures["incoming_froude"] = incoming_froude(
             grid.x, mean["mass_flux_x"], mean["mass_density"], grid.dz, s.incoming_start_over_d * d,
             figures["toe_mean_m"] - s.incoming_start_over_d * d, figures["incoming_depth_m"], -self.gravity[1])
-        status, reason = st.status, st.reason
-        if status == MEASURED:
-            status, reason = final_status(figures, nonuniformity, d, g.incline_length, s, figures["incoming_froude"])
-        return status, reason, figures, nonuniformity, mean
+        return figures, nonuniformity, mean
+
+    def outcome(self) -> tuple[str, str, dict[str, float], float, dict]:
+        """(status, reason, steady figures, flux non-uniformity, mean fields) of a finished run,
+        the figures and fields those of its last measuring attempt."""
+        figures, nonuniformity, mean = self._measurement()
+        return self.phases.state.status, self.phases.state.reason, figures, nonuniformity, mean
 
     # --- checkpoints ----------------------------------------------------------------------------
 
@@ -365,6 +387,7 @@ def outcome_attributes(run: JumpRun, status: str, reason: str, figures: dict, no
         "incoming_froude": _finite_or_nan(figures["incoming_froude"]),
         "steady_criteria_met": int(not failed_criteria(figures, run.settings, nonuniformity)),
         "measure_start_s": _finite_or_nan(st.measure_start), "measure_end_s": _finite_or_nan(st.measure_end),
+        "measure_attempts": st.measure_attempts,
         "flow_through_time_s": _finite_or_nan(st.flow_through_time),
         "n_particles": run.sim.n_particles, "steps_total": steps, "sim_time_s": run.sim.time,
         "field_samples": run.measure_samples, "surface_snapshots": len(run.snapshots),
@@ -423,8 +446,9 @@ def simulate(params: RunParameters, settings: SceneSettings, output: str | Path,
                 was_measuring = run.phases.phase == MEASURE
                 run.period()
                 writer.append(run.series)
-                if run.phases.phase == MEASURE and not was_measuring:
-                    progress.retarget(run.phases.state.phase_end)
+                if (run.phases.phase == MEASURE) != was_measuring and not run.phases.state.finished:
+                    # the measuring phase's planned end, or, its measurement rejected, the run's limit again
+                    progress.retarget(run.phases.state.phase_end if run.phases.phase == MEASURE else settings.max_time_s)
                 now = wallclock.perf_counter()
                 wall = wall_before + now - started
                 if len(run.series) > recorded:   # a period that blew up records nothing

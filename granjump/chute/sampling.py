@@ -3,7 +3,7 @@
 The time series are held in memory (a few thousand periods of a dozen numbers), streamed to
 the output file as they grow, and carried whole by the checkpoint. Snapshots of the free
 surface (highest grain top per cell, ``granjump.fields.highest_grain_top``) are spread evenly
-over the measuring phase's field samples: the k-th of S is taken at the sample where
+over the measuring phase's field samples (those of its last attempt, see ``phases``): the k-th of S is taken at the sample where
 ⌊j S / n⌋ first reaches k, with n the phase's planned number of samples.
 """
 
@@ -17,6 +17,7 @@ import numpy as np
 TIME_SERIES = {
     "time": ("s", "simulated time at the end of the control period", "f8"),
     "phase": ("1", "phase of the run", "i1"),
+    "measure_attempt": ("1", "number of the measuring attempt, from 1 (0 outside the measuring phase)", "i2"),
     "gate_opening": ("m", "height of the gate's lower edge above the bed", "f8"),
     "inflow": ("kg s-1", "discharge through the reservoir exit, filtered as the controller uses it", "f8"),
     "inflow_raw": ("kg s-1", "net mass through the reservoir exit in the period over its length", "f8"),

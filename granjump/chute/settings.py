@@ -109,6 +109,7 @@ class SceneSettings:
     open_flow_throughs: float = 0.5
     steady_window_flow_throughs: float = 1.0
     measure_flow_throughs: float = 2.0
+    max_measure_attempts: int = 3        # measuring phases a run may start (a rejected one settles again)
     max_time_s: float = 120.0
     fill_max_s: float = 40.0
     flow_stop_fraction: float = 0.02
@@ -155,7 +156,7 @@ _FRACTIONS = ("polydispersity", "reservoir_fill_fraction", "fill_area_fraction",
               "steady_holdup_tolerance", "steady_uniformity_tolerance", "setpoint_min_fraction")
 _NON_NEGATIVE = ("setpoint_deadband_over_d", "prefill_height_over_H")
 _INTEGERS = ("control_period_steps", "fill_rows_per_period", "toe_smoothing_cells", "field_sample_steps",
-             "surface_snapshots")
+             "surface_snapshots", "max_measure_attempts")
 
 
 def validate_settings(settings: SceneSettings) -> SceneSettings:

@@ -66,10 +66,9 @@ def _draw_scene(ax, ds) -> None:
 def _draw_series(ax, ds) -> None:
     t = ds["time"].values
     phase = ds["phase"].values
-    for k, colour in enumerate(PHASE_COLOURS):
-        inside = phase == k
-        if inside.any():
-            ax.axvspan(t[inside].min(), t[inside].max(), color=colour, lw=0)
+    starts = np.flatnonzero(np.diff(phase, prepend=-1))        # a run that measured again settles twice
+    for first, last in zip(starts, np.append(starts[1:], phase.size) - 1):
+        ax.axvspan(t[first], t[last], color=PHASE_COLOURS[phase[first]], lw=0)
     ax.plot(t, ds["inflow"].values, label="inflow (filtered)", color="tab:blue")
     ax.plot(t, ds["outflow"].values, label="outflow (filtered)", color="tab:orange")
     ax.set_xlabel("time [s]  (shading: fill, open, settle, measure)")

@@ -25,6 +25,7 @@ def simulate(argv, tmp_path, capsys):
     (["--set", "gain_flx=0.5"], ["unknown scene setting 'gain_flx'"]),
     (["--set", "max_time_s=1.0e4x"], ["max_time_s", "text, not a number"]),
     (["--run-id", "zeta20_H0.35"], ["is not a run id"]),
+    (["--set", "max_measure_attempts=0"], ["scene.max_measure_attempts = 0", "integer >= 1"]),
 ])
 def test_bad_input_is_one_line_and_writes_nothing(argv, names, tmp_path, capsys):
     status, err, out = simulate(argv, tmp_path, capsys)

@@ -134,3 +134,75 @@ def test_a_subcritical_incoming_flow_is_no_jump():
     slow = incoming_froude(x, flux / 4, density, dz, 0.4, 2.5, 0.2, 9.81)
     assert final_status(figures(), 0.01, D, L, SETTINGS, slow)[0] == "no_jump"
     assert final_status(figures(), 0.01, D, L, SETTINGS, froude)[0] == "steady"
+
+
+# --- measuring again after a rejected measurement ------------------------------------------------
+# T = 300 kg / 30 kg/s = 10 s: the gate opens at once, settling starts at 5 s, a steady window
+# takes 10 s and a measuring phase 20 s, so the first measurement ends near 35 s.
+
+MISSED = ("not_steady", "the measuring phase missed the steady criteria: hold-up drift 0.0439 >= 0.02", True)
+HELD = ("steady", "every steady criterion held over the measuring phase", False)
+
+
+def measure_with_verdicts(settings, verdicts, steady=lambda t0: True, periods=4000):
+    """Drive a machine through constant observations, answering each ended measurement with the
+    next verdict (status, reason, criteria missed); return it, the verdicts' times and what they returned."""
+    machine = PhaseMachine(settings, L, flux_floor=1.0, period_s=PERIOD, d=D)
+    verdicts, judged = list(verdicts), []
+    for k in range(1, periods):
+        obs = Observation(PERIOD * k, 30.0, 300.0, toe_position=2.0, incoming_depth=0.2)
+        machine.advance(obs, steady)
+        if machine.state.status == MEASURED:
+            judged.append((obs.time, machine.judge_measurement(*verdicts.pop(0), obs)))
+        if machine.state.finished:
+            break
+    return machine, judged
+
+
+def test_a_rejected_measurement_settles_again_and_the_next_one_decides():
+    windows = []
+    machine, judged = measure_with_verdicts(SETTINGS, [MISSED, HELD], steady=lambda t0: windows.append(t0) or True)
+    (first_end, resumed), (second_end, resumed_again) = judged
+    st = machine.state
+    assert resumed and not resumed_again
+    assert (st.finished, st.status, st.reason) == (True, *HELD[:2])
+    assert st.measure_attempts == 2 and st.measure_end == second_end
+    # the second measurement follows a whole new steady window, all of it after the rejection
+    assert st.measure_start - first_end == pytest.approx(10.0, abs=1.5 * PERIOD)
+    assert len(windows) == 2 and windows[1] >= first_end
+    assert st.phase_starts["settle"] == first_end and "attempt 1 of 3" in st.last_rejection
+
+
+def test_a_thin_incoming_flow_is_measured_again_only_when_a_criterion_was_missed():
+    thin = "thin_incoming", "the incoming flow is 3.1 grains deep, under 5; the measuring phase ..."
+    machine, judged = measure_with_verdicts(SETTINGS, [(*thin, True), (*thin, False)])
+    assert [resumed for _, resumed in judged] == [True, False] and machine.state.status == "thin_incoming"
+    machine, judged = measure_with_verdicts(SETTINGS, [("no_jump", "the deposit reached the reservoir's exit", True)])
+    assert [resumed for _, resumed in judged] == [False] and machine.state.status == "no_jump"
+
+
+def test_a_rejected_measurement_ends_the_run_without_time_for_another():
+    # another settle window and measuring phase would end near 65 s
+    machine, judged = measure_with_verdicts(SETTINGS.replace(max_time_s=60.0), [MISSED])
+    assert [resumed for _, resumed in judged] == [False]
+    assert (machine.state.status, machine.state.reason) == MISSED[:2]
+    assert machine.state.measure_attempts == 1
+    machine, judged = measure_with_verdicts(SETTINGS.replace(max_time_s=66.0), [MISSED, HELD])
+    assert [resumed for _, resumed in judged] == [True, False]
+
+
+def test_measuring_attempts_are_bounded():
+    machine, judged = measure_with_verdicts(SETTINGS.replace(max_measure_attempts=2), [MISSED, MISSED, HELD])
+    assert [resumed for _, resumed in judged] == [True, False]
+    assert machine.state.status == "not_steady" and machine.state.measure_attempts == 2
+    machine, judged = measure_with_verdicts(SETTINGS.replace(max_measure_attempts=1), [MISSED])
+    assert [resumed for _, resumed in judged] == [False]
+
+
+def test_max_time_after_a_rejection_says_what_was_rejected():
+    # the first measurement runs from 15 to 35 s; settling again finds no steady window
+    machine, judged = measure_with_verdicts(SETTINGS.replace(max_time_s=80.0), [MISSED], steady=lambda t0: t0 < 30.0)
+    assert [resumed for _, resumed in judged] == [True]
+    assert machine.state.status == "not_steady"
+    assert "max_time_s = 80 s reached in the settle phase" in machine.state.reason
+    assert "attempt 1 of 3 (t = " in machine.state.reason and "hold-up drift 0.0439" in machine.state.reason

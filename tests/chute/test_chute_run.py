@@ -5,6 +5,7 @@ import os
 import signal
 import subprocess
 import sys
+import time as wallclock
 from pathlib import Path
 
 import numpy as np
@@ -21,12 +22,17 @@ SMALL = {
     "gate_height_min_m": 0.6, "max_time_s": 50.0, "fill_max_s": 8.0, "toe_target_fraction": 0.65,
 }
 PARAMS = RunParameters(zeta_deg=20.0, H_m=0.2, d_m=0.04, mu=0.5, e=0.5, seed=5, run_id="small")
+#: The same scene judged by a flux uniformity no measurement meets (the settle phase does not
+#: judge it) and a Froude floor it passes: its first measurement (some 15-21 s) is rejected,
+#: as thin_incoming with criteria missed, and its second, the last allowed, ends the run.
+REMEASURED = {**SMALL, "steady_uniformity_tolerance": 0.0001, "min_incoming_froude": 0.1, "max_measure_attempts": 2}
 SET_ARGS = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
 COMMAND = [sys.executable, "-m", "granjump", "simulate", "--H", "0.2", "--seed", "5", *SET_ARGS]
+REMEASURED_ARGS = [a for k, v in REMEASURED.items() if k not in SMALL for a in ("--set", f"{k}={v}")]
 
 #: sim.nc's names from docs/file-contracts.md
 CONTRACT_VARIABLES = (
-    "time phase gate_opening inflow inflow_raw outflow outflow_raw holdup_mass holdup_setpoint toe_position "
+    "time phase measure_attempt gate_opening inflow inflow_raw outflow outflow_raw holdup_mass holdup_setpoint toe_position "
     "kinetic_energy overlap_max overlap_p99 n_contacts x_surface snapshot_time free_surface x z area_fraction "
     "mass_density velocity_x velocity_z velocity_xx velocity_zz velocity_xz granular_temperature "
     "stress_kinetic_xx stress_kinetic_zz stress_kinetic_xz stress_contact_xx stress_contact_zz stress_contact_xz "
@@ -39,7 +45,7 @@ CONTRACT_ATTRIBUTES = (
     "n_particles steps_total control_period_steps status status_reason steady_flux_mismatch steady_holdup_drift "
     "steady_toe_travel_m steady_flux_nonuniformity measure_start_s measure_end_s flow_through_time_s wall_time_s "
     "particle_steps_per_s contact_steps_per_s field_dx_m field_dz_m field_samples coarse_graining surface_cell_m "
-    "Conventions git_revision").split()
+    "measure_attempts Conventions git_revision").split()
 #: attributes that differ between two runs of the same command (wall-clock costs, the source tree)
 WALL_CLOCK = {"wall_time_s", "particle_steps_per_s", "contact_steps_per_s", "git_revision", "checkpoint_every_s",
               "engine_wall_s", "engine_fraction", "cpu_time_s", "particle_steps_per_cpu_s",
@@ -50,6 +56,13 @@ WALL_CLOCK = {"wall_time_s", "particle_steps_per_s", "contact_steps_per_s", "git
 def small_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("small") / "sim.nc"
     simulate(PARAMS, scene_settings(SMALL), out, terminal=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def remeasured_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("remeasured") / "sim.nc"
+    simulate(PARAMS, scene_settings(REMEASURED), out, terminal=False)
     return out
 
 
@@ -67,6 +80,27 @@ def test_sim_nc_follows_the_contract(small_run):
         assert list(ds["wall_name"].values) == ["bed", "reservoir_back", "reservoir_front", "gate", "store_back"]
         assert ds.sizes["particle"] == ds.attrs["n_particles"]
         assert set(np.unique(ds["phase"].values)) == {0, 1, 2, 3}
+        assert ds.attrs["measure_attempts"] == 1
+        assert np.array_equal(ds["measure_attempt"].values, (ds["phase"].values == 3).astype(int))
+
+
+def test_a_rejected_measurement_is_measured_again_and_only_the_last_counts(remeasured_run):
+    with xr.open_dataset(remeasured_run) as ds:
+        a, phase, attempt, t = ds.attrs, ds["phase"].values, ds["measure_attempt"].values, ds["time"].values
+        assert a["measure_attempts"] == 2 and a["status"] == "thin_incoming"
+        assert "mass-flux non-uniformity" in a["status_reason"]
+        # both attempts stay recorded as measuring, settling between them
+        first, last = np.flatnonzero(attempt == 1), np.flatnonzero(attempt == 2)
+        assert np.all(phase[first] == 3) and np.all(phase[last] == 3)
+        assert last[0] > first[-1] + 1 and np.all(phase[first[-1] + 1:last[0]] == 2)
+        assert a["settle_start_s"] == pytest.approx(t[first[-1]])
+        assert a["measure_start_s"] == pytest.approx(t[last[0] - 1]) and a["measure_end_s"] == t[last[-1]]
+        # the fields, the snapshots and the figures are the second attempt's only
+        assert a["field_samples"] == 3 * last.size and ds.sizes["snapshot"] == 100
+        assert ds["snapshot_time"].values.min() > t[last[0] - 1]
+        q_in, q_out = ds["inflow_raw"].values[last].mean(), ds["outflow_raw"].values[last].mean()
+        assert a["steady_flux_mismatch"] == pytest.approx(abs(q_out - q_in) / q_in)
+        assert a["steady_inflow_kg_s"] == pytest.approx(q_in)
 
 
 def test_servo_drives_the_small_scene_to_matching_inflow_and_outflow(small_run):
@@ -103,13 +137,21 @@ def test_recycling_conserves_grains_and_mass_exactly():
     assert recycled > 20
 
 
-def test_killed_run_resumes_and_ends_bit_identical(small_run, tmp_path):
+@pytest.mark.parametrize("run, extra_args, kill_after", [
+    ("small_run", [], "phase settle"),
+    ("remeasured_run", REMEASURED_ARGS, "settling again"),   # in the second settle phase or measurement
+])
+def test_killed_run_resumes_and_ends_bit_identical(run, extra_args, kill_after, tmp_path, request):
+    whole_run = request.getfixturevalue(run)
     out = tmp_path / "sim.nc"
     env = dict(os.environ)
-    command = [*COMMAND, "--set", "checkpoint_every_s=0.2", "-o", str(out)]
+    command = [*COMMAND, *extra_args, "--set", "checkpoint_every_s=0.2", "-o", str(out)]
     proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=env)
+    seen = math.inf
     for line in proc.stderr:
-        if "phase settle" in line and checkpoint_path(out).exists():
+        if kill_after in line:
+            seen = min(seen, wallclock.time())
+        if checkpoint_path(out).exists() and checkpoint_path(out).stat().st_mtime > seen:
             proc.send_signal(signal.SIGKILL)
             break
     proc.wait()
@@ -118,8 +160,9 @@ def test_killed_run_resumes_and_ends_bit_identical(small_run, tmp_path):
     finished = subprocess.run(command, capture_output=True, text=True, env=env)
     assert finished.returncode == 0, finished.stderr
     assert "resumed from" in finished.stderr
+    assert run == "small_run" or kill_after not in finished.stderr    # the checkpoint held the rejection
     assert not checkpoint_path(out).exists()
-    with xr.open_dataset(out) as resumed, xr.open_dataset(small_run) as whole:
+    with xr.open_dataset(out) as resumed, xr.open_dataset(whole_run) as whole:
         for name in whole.variables:
             assert np.array_equal(resumed[name].values, whole[name].values, equal_nan=name != "wall_name"), name
         for key, value in whole.attrs.items():
