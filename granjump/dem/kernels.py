@@ -94,6 +94,10 @@ from granjump.dem.layout import (
 from granjump.dem.neighbours import bin_particles, build_pairs, cell_grid
 from granjump.dem.walls import SEGMENT, W_FRICTION, W_KIND, W_LENGTH, W_PX, W_PZ, W_UX, W_UZ
 
+#: a wall list stays in use while every grain has moved less than this fraction of its margin
+#: (below 1 for safety against rounding in the distances)
+WALL_LIST_VALID = 0.9
+
 
 @njit(inline="always")
 def _damped(a, v_half, dt, lam):
@@ -294,7 +298,8 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
 def _kick_drift(pf, n, par):
     """Kick and drift every grain, zero the forces.
 
-    Returns (h², first non-finite row or −1), where h bounds every grain's displacement Δ_i since
+    Returns (h², D², first non-finite row or −1), where D bounds every |Δ_i| (walls do not
+    move with the flow: the wall lists need it) and h bounds every grain's displacement Δ_i since
     the last rebuild relative to one common shift s (the mid-range of the Δ's):
     |Δ_i − s|² ≤ h² = ((max Δx − min Δx)/2)² + ((max Δz − min Δz)/2)². A pair's distance
     changes by at most |Δ_i − s| + |Δ_j − s|, so the list stays complete while h < skin/2,
@@ -346,7 +351,9 @@ def _kick_drift(pf, n, par):
             bad = p
     hx = 0.5 * (hi_x - lo_x)
     hz = 0.5 * (hi_z - lo_z)
-    return hx * hx + hz * hz, bad
+    ax = max(hi_x, -lo_x)
+    az = max(hi_z, -lo_z)
+    return hx * hx + hz * hz, ax * ax + az * az, bad
 
 
 @njit(inline="always")
@@ -460,9 +467,60 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     return worst
 
 
+@njit(inline="always")
+def _segment_box(wall, grow, period):
+    """A segment's bounding box grown by ``grow`` (x unbounded if periodic); planes: everything."""
+    x_lo = z_lo = -math.inf
+    x_hi = z_hi = math.inf
+    if wall[W_KIND] == SEGMENT:
+        ex = wall[W_LENGTH] * wall[W_UX]
+        ez = wall[W_LENGTH] * wall[W_UZ]
+        z_lo = min(wall[W_PZ], wall[W_PZ] + ez) - grow
+        z_hi = max(wall[W_PZ], wall[W_PZ] + ez) + grow
+        if period == 0.0:
+            x_lo = min(wall[W_PX], wall[W_PX] + ex) - grow
+            x_hi = max(wall[W_PX], wall[W_PX] + ex) + grow
+    return x_lo, x_hi, z_lo, z_hi
+
+
 @njit
-def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
-    """Forces of every grain–wall contact; returns the largest overlap ratio δ / r."""
+def _wall_lists(pf, n, walls, par, wtouch, wft, wfn, wlist, wcount, margin, r_max):
+    """For each wall, the rows (increasing) whose gap to it is below ``margin``.
+
+    A wall's distance function is 1-Lipschitz, so no other grain can touch the wall before
+    it has moved by ``margin``. Grains left out that still carry wall history lose it here,
+    as the force loop would do for a grain apart from the wall.
+    """
+    period = par[P_XMAX] - par[P_XMIN] if par[P_PERIODIC] != 0.0 else 0.0
+    x = pf[X]
+    z = pf[Z]
+    r = pf[R]
+    for k in range(walls.shape[0]):
+        wall = walls[k]
+        x_lo, x_hi, z_lo, z_hi = _segment_box(wall, r_max + margin, period)
+        c = 0
+        for p in range(n):
+            near = False
+            if x_lo <= x[p] <= x_hi and z_lo <= z[p] <= z_hi:
+                delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p], period)
+                near = delta > -margin
+            if near:
+                wlist[k, c] = p
+                c += 1
+            elif wtouch[p, k] != 0:
+                wtouch[p, k] = 0
+                wft[p, k] = 0.0
+                wfn[p, k] = 0.0
+        wcount[k] = c
+
+
+@njit
+def _wall_forces(pf, walls, par, wft, wfn, wtouch, wlist, wcount, r_max, step, status, status_f):
+    """Forces of every grain–wall contact among the walls' candidate rows; returns the largest δ / r.
+
+    Each wall's candidates in increasing row order: the same additions, in the same order,
+    as a loop over every grain.
+    """
     dt = par[P_DT]
     kn_nom = par[P_KN]
     young = par[P_YOUNG]
@@ -485,27 +543,15 @@ def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
     r = pf[R]
     m = pf[M]
     worst = 0.0
-    r_max = 0.0
-    for p in range(n):
-        r_max = max(r_max, r[p])
     for k in range(walls.shape[0]):
         wall = walls[k]
         muw = wall[W_FRICTION]
         if min_friction and mu < muw:
             muw = mu
         # a segment's box grown by r_max: grains outside it cannot touch (x unbounded if periodic)
-        segment = wall[W_KIND] == SEGMENT
-        x_lo = z_lo = -math.inf
-        x_hi = z_hi = math.inf
-        if segment:
-            ex = wall[W_LENGTH] * wall[W_UX]
-            ez = wall[W_LENGTH] * wall[W_UZ]
-            z_lo = min(wall[W_PZ], wall[W_PZ] + ez) - r_max
-            z_hi = max(wall[W_PZ], wall[W_PZ] + ez) + r_max
-            if period == 0.0:
-                x_lo = min(wall[W_PX], wall[W_PX] + ex) - r_max
-                x_hi = max(wall[W_PX], wall[W_PX] + ex) + r_max
-        for p in range(n):
+        x_lo, x_hi, z_lo, z_hi = _segment_box(wall, r_max, period)
+        for c in range(wcount[k]):
+            p = wlist[k, c]
             delta = 0.0
             nx = 0.0
             nz = 0.0
@@ -554,9 +600,17 @@ def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scoun
         meta[M_STEP] += n_steps
         return pij, pp, ptouch, skey, sft, sfn, worst
     r_max = pf[R, :n].max()
+    # wall candidate lists, made at this call's first step (walls move between calls) and at each
+    # rebuild, and again when some grain may have moved by WALL_LIST_VALID · margin since
+    margin = par[P_SKIN] if par[P_SKIN] > 0.0 else 0.5 * r_max
+    n_walls = walls.shape[0]
+    wlist = np.empty((n_walls, n), dtype=np.int64)
+    wcount = np.zeros(n_walls, dtype=np.int64)
+    wall_lists_made = False
+    moved_at_lists = 0.0
     for _ in range(n_steps):
         step = meta[M_STEP] + 1
-        spread2, bad = _kick_drift(pf, n, par)
+        spread2, moved2, bad = _kick_drift(pf, n, par)
         if bad >= 0:
             _report(status, status_f, BLOWUP_NAN, bad, EMPTY, step, 0.0)
             meta[M_STEP] = step
@@ -566,8 +620,15 @@ def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scoun
             pij, pp, ptouch, skey, sft, sfn = _rebuild(
                 pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max
             )
+            wall_lists_made = False
+            moved2 = 0.0  # the rebuild took the positions as the new reference
+        moved = math.sqrt(moved2)
+        if not wall_lists_made or moved + moved_at_lists >= WALL_LIST_VALID * margin:
+            _wall_lists(pf, n, walls, par, wtouch, wft, wfn, wlist, wcount, margin, r_max)
+            wall_lists_made = True
+            moved_at_lists = moved
         worst = max(worst, _pair_forces(pf, pid, par, pij, pp, ptouch, meta[M_NPAIRS], step, status, status_f))
-        worst = max(worst, _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f))
+        worst = max(worst, _wall_forces(pf, walls, par, wft, wfn, wtouch, wlist, wcount, r_max, step, status, status_f))
         meta[M_STEP] = step
         if status[S_CODE] != OK:
             break
