@@ -704,3 +704,45 @@ def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wto
             branch[c, 1] = arm * nz
             c += 1
     return ci, cj, cw, normal, cfn, cft, overlap, branch
+
+
+@njit
+def contact_total(n, n_walls, ptouch, npairs, wtouch):
+    """How many contacts :func:`contact_table` would list (without building it)."""
+    total = 0
+    for k in range(npairs):
+        total += ptouch[k]
+    for p in range(n):
+        for w in range(n_walls):
+            total += wtouch[p, w]
+    return total
+
+
+@njit
+def overlap_ratios(pf, n, walls, par, pij, pp, ptouch, npairs, wtouch):
+    """δ / r_min of each contact, in :func:`contact_table`'s order and with its arithmetic."""
+    n_walls = walls.shape[0]
+    period = par[P_XMAX] - par[P_XMIN] if par[P_PERIODIC] != 0.0 else 0.0
+    out = np.empty(contact_total(n, n_walls, ptouch, npairs, wtouch), dtype=np.float64)
+    x = pf[X]
+    z = pf[Z]
+    r = pf[R]
+    c = 0
+    for k in range(npairs):
+        if ptouch[k] == 0:
+            continue
+        a = pij[PI, k]
+        b = pij[PJ, k]
+        dx = x[b] + pp[PS, k] - x[a]
+        dz = z[b] - z[a]
+        d = math.sqrt(dx * dx + dz * dz)
+        out[c] = (r[a] + r[b] - d) / min(r[a], r[b])
+        c += 1
+    for p in range(n):
+        for w in range(n_walls):
+            if wtouch[p, w] == 0:
+                continue
+            delta, nx, nz = wall_geometry(walls[w], x[p], z[p], r[p], period)
+            out[c] = delta / r[p]
+            c += 1
+    return out

@@ -12,7 +12,7 @@ import numpy as np
 
 from granjump.dem import layout as L
 from granjump.dem.contacts import Contacts
-from granjump.dem.kernels import accelerations, advance, contact_table
+from granjump.dem.kernels import accelerations, advance, contact_table, contact_total, overlap_ratios
 from granjump.dem.material import ContactLaw
 from granjump.dem.options import EngineOptions
 from granjump.dem.walls import pack_walls, wall_overlaps
@@ -363,7 +363,9 @@ class Simulation:
         return Contacts(*out)
 
     def contact_count(self) -> int:
-        return len(self.contacts())
+        """len(contacts()), without building the table."""
+        return int(contact_total(self._pf.shape[1], self._walls.shape[0], self._ptouch, self._meta[L.M_NPAIRS],
+                                 self._wtouch))
 
     def elastic_energy(self) -> float:
         """Energy stored in the contact springs, Σ ½ k_n δ² + F_t² / (2 k_s), J."""
@@ -382,12 +384,11 @@ class Simulation:
 
     def overlap_stats(self) -> tuple[float, float]:
         """(largest δ / r_min over the steps of the last run, 99th percentile of δ / r_min now)."""
-        c = self.contacts()
-        if len(c) == 0:
+        ratio = overlap_ratios(self._pf, self._pf.shape[1], self._walls, self._par, self._pij, self._pp,
+                               self._ptouch, self._meta[L.M_NPAIRS], self._wtouch)
+        if ratio.size == 0:
             return float(self._worst), 0.0
-        r = self.radii
-        rmin = np.where(c.j >= 0, np.minimum(r[c.i], r[np.maximum(c.j, 0)]), r[c.i])
-        return float(self._worst), float(np.percentile(c.overlap / rmin, _PERCENTILE))
+        return float(self._worst), float(np.percentile(ratio, _PERCENTILE))
 
     # ------------------------------------------------------------------ changing the scene
     def set_wall(self, k: int, point=None, direction=None, length=None) -> None:
