@@ -207,55 +207,69 @@ def _pair_dashpot(par, ra, rb, ma, mb):
 
 @njit
 def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
-    """Set each new pair's c_n and take its history back from the slots."""
+    """Set each new pair's c_n, take its history back from the slots, touching pairs first.
+
+    The list ends as a stable partition of the built one: the pairs touching now (compacted
+    in place, in build order), then the others (in build order, through a buffer). The
+    contact test in the force loop then branches predictably: contacts last many steps.
+    """
     r = pf[R]
     m = pf[M]
+    pi = pij[PI]
+    pj = pij[PJ]
+    ps = pp[PS]
+    pcn = pp[PCN]
+    pft = pp[PFT]
+    pfn = pp[PFN]
+    rest_i = np.empty(npairs, dtype=pij.dtype)
+    rest_j = np.empty(npairs, dtype=pij.dtype)
+    rest_s = np.empty(npairs, dtype=np.float64)
+    rest_cn = np.empty(npairs, dtype=np.float64)
+    head = 0
+    rest = 0
     for k in range(npairs):
-        a = pij[PI, k]
-        b = pij[PJ, k]
+        ka = pi[k]
+        kb = pj[k]
+        a = ka
+        b = kb
         if pid[b] < pid[a]:
             a, b = b, a
         key = pid[b]
-        touch = 0
+        touch = False
         ft = 0.0
         fn = 0.0
         for s in range(scount[a]):
             if skey[a, s] == key:
-                touch = 1
+                touch = True
                 ft = sft[a, s]
                 fn = sfn[a, s]
                 break
-        ptouch[k] = touch
-        pp[PFT, k] = ft
-        pp[PFN, k] = fn
-        pp[PCN, k] = _pair_dashpot(par, r[a], r[b], m[a], m[b])
-
-
-@njit
-def _touching_first(npairs, pij, pp, ptouch):
-    """Stable partition of the list: pairs touching now, then the others (in place).
-
-    The contact test in the force loop then branches predictably: contacts last many steps.
-    """
-    order = np.empty(npairs, dtype=np.int64)
-    head = 0
-    for k in range(npairs):
-        if ptouch[k] != 0:
-            order[head] = k
+        cn = _pair_dashpot(par, r[a], r[b], m[a], m[b])
+        shift = ps[k]
+        if touch:
+            pi[head] = ka
+            pj[head] = kb
+            ps[head] = shift
+            pcn[head] = cn
+            pft[head] = ft
+            pfn[head] = fn
+            ptouch[head] = 1
             head += 1
-    tail = head
-    for k in range(npairs):
-        if ptouch[k] == 0:
-            order[tail] = k
-            tail += 1
-    for row in range(pij.shape[0]):
-        tmp_i = pij[row, order]
-        pij[row, :npairs] = tmp_i
-    for row in range(pp.shape[0]):
-        tmp_f = pp[row, order]
-        pp[row, :npairs] = tmp_f
-    tmp_t = ptouch[order]
-    ptouch[:npairs] = tmp_t
+        else:
+            rest_i[rest] = ka
+            rest_j[rest] = kb
+            rest_s[rest] = shift
+            rest_cn[rest] = cn
+            rest += 1
+    for q in range(rest):
+        k = head + q
+        pi[k] = rest_i[q]
+        pj[k] = rest_j[q]
+        ps[k] = rest_s[q]
+        pcn[k] = rest_cn[q]
+        pft[k] = 0.0
+        pfn[k] = 0.0
+        ptouch[k] = 0
 
 
 @njit
@@ -285,7 +299,6 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
         pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
     )
     _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount)
-    _touching_first(npairs, pij, pp, ptouch)
     meta[M_NPAIRS] = npairs
     pf[XREF, :n] = pf[X, :n]
     pf[ZREF, :n] = pf[Z, :n]
