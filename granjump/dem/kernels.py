@@ -16,7 +16,9 @@ the pair list when some grain has moved more than skin/2 relative to a common sh
 asked): history into the owners' slots, x wrapped into the periodic box, cell binning, every
 ``resort_interval`` steps a re-sort of the particle arrays into cell order, the new list,
 history back from the slots, touching pairs moved to the front; (3) pair and wall forces,
-overlap check.
+overlap check. Each wall meets only its candidates, the grains within a skin of it when its
+list was made (at a ``run``'s first step, at each rebuild, and whenever some grain may have
+moved 0.9 skin since: walls do not move with the flow, so this uses the absolute displacements).
 """
 
 from __future__ import annotations
