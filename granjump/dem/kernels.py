@@ -761,3 +761,16 @@ def overlap_ratios(pf, n, walls, par, pij, pp, ptouch, npairs, wtouch):
             out[c] = delta / r[p]
             c += 1
     return out
+
+
+@njit
+def clear_pair_history(n, rows, pij, pp, ptouch, npairs):
+    """Forget the contact history of every listed pair that involves one of ``rows``."""
+    hit = np.zeros(n, dtype=np.bool_)
+    for q in range(rows.shape[0]):
+        hit[rows[q]] = True
+    for k in range(npairs):
+        if hit[pij[PI, k]] or hit[pij[PJ, k]]:
+            ptouch[k] = 0
+            pp[PFT, k] = 0.0
+            pp[PFN, k] = 0.0

@@ -12,7 +12,8 @@ import numpy as np
 
 from granjump.dem import layout as L
 from granjump.dem.contacts import Contacts
-from granjump.dem.kernels import accelerations, advance, contact_table, contact_total, overlap_ratios
+from granjump.dem.kernels import (accelerations, advance, clear_pair_history, contact_table, contact_total,
+                                  overlap_ratios)
 from granjump.dem.material import ContactLaw
 from granjump.dem.options import EngineOptions
 from granjump.dem.walls import pack_walls, wall_overlaps
@@ -403,11 +404,7 @@ class Simulation:
         self._wtouch[rows] = 0
         self._wft[rows] = 0.0
         self._wfn[rows] = 0.0
-        npairs = self._meta[L.M_NPAIRS]
-        gone = np.isin(self._pij[:, :npairs], rows).any(axis=0)
-        self._ptouch[:npairs][gone] = 0
-        self._pp[L.PFT, :npairs][gone] = 0.0
-        self._pp[L.PFN, :npairs][gone] = 0.0
+        clear_pair_history(self._pf.shape[1], rows, self._pij, self._pp, self._ptouch, self._meta[L.M_NPAIRS])
 
     def teleport(self, ids, positions, velocities=0.0, spins=0.0) -> None:
         """Put grains ``ids`` elsewhere, with new velocities and spins; their history is cleared."""
