@@ -16,7 +16,9 @@ the pair list when some grain has moved more than skin/2 relative to a common sh
 asked): history into the owners' slots, x wrapped into the periodic box, cell binning, every
 ``resort_interval`` steps a re-sort of the particle arrays into cell order, the new list,
 history back from the slots, touching pairs moved to the front; (3) pair and wall forces,
-overlap check.
+overlap check. Each wall meets only its candidates, the grains within a skin of it when its
+list was made (at a ``run``'s first step, at each rebuild, and whenever some grain may have
+moved 0.9 skin since: walls do not move with the flow, so this uses the absolute displacements).
 """
 
 from __future__ import annotations
@@ -93,6 +95,10 @@ from granjump.dem.layout import (
 )
 from granjump.dem.neighbours import bin_particles, build_pairs, cell_grid
 from granjump.dem.walls import SEGMENT, W_FRICTION, W_KIND, W_LENGTH, W_PX, W_PZ, W_UX, W_UZ
+
+#: a wall list stays in use while every grain has moved less than this fraction of its margin
+#: (below 1 for safety against rounding in the distances)
+WALL_LIST_VALID = 0.9
 
 
 @njit(inline="always")
@@ -203,55 +209,69 @@ def _pair_dashpot(par, ra, rb, ma, mb):
 
 @njit
 def _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount):
-    """Set each new pair's c_n and take its history back from the slots."""
+    """Set each new pair's c_n, take its history back from the slots, touching pairs first.
+
+    The list ends as a stable partition of the built one: the pairs touching now (compacted
+    in place, in build order), then the others (in build order, through a buffer). The
+    contact test in the force loop then branches predictably: contacts last many steps.
+    """
     r = pf[R]
     m = pf[M]
+    pi = pij[PI]
+    pj = pij[PJ]
+    ps = pp[PS]
+    pcn = pp[PCN]
+    pft = pp[PFT]
+    pfn = pp[PFN]
+    rest_i = np.empty(npairs, dtype=pij.dtype)
+    rest_j = np.empty(npairs, dtype=pij.dtype)
+    rest_s = np.empty(npairs, dtype=np.float64)
+    rest_cn = np.empty(npairs, dtype=np.float64)
+    head = 0
+    rest = 0
     for k in range(npairs):
-        a = pij[PI, k]
-        b = pij[PJ, k]
+        ka = pi[k]
+        kb = pj[k]
+        a = ka
+        b = kb
         if pid[b] < pid[a]:
             a, b = b, a
         key = pid[b]
-        touch = 0
+        touch = False
         ft = 0.0
         fn = 0.0
         for s in range(scount[a]):
             if skey[a, s] == key:
-                touch = 1
+                touch = True
                 ft = sft[a, s]
                 fn = sfn[a, s]
                 break
-        ptouch[k] = touch
-        pp[PFT, k] = ft
-        pp[PFN, k] = fn
-        pp[PCN, k] = _pair_dashpot(par, r[a], r[b], m[a], m[b])
-
-
-@njit
-def _touching_first(npairs, pij, pp, ptouch):
-    """Stable partition of the list: pairs touching now, then the others (in place).
-
-    The contact test in the force loop then branches predictably: contacts last many steps.
-    """
-    order = np.empty(npairs, dtype=np.int64)
-    head = 0
-    for k in range(npairs):
-        if ptouch[k] != 0:
-            order[head] = k
+        cn = _pair_dashpot(par, r[a], r[b], m[a], m[b])
+        shift = ps[k]
+        if touch:
+            pi[head] = ka
+            pj[head] = kb
+            ps[head] = shift
+            pcn[head] = cn
+            pft[head] = ft
+            pfn[head] = fn
+            ptouch[head] = 1
             head += 1
-    tail = head
-    for k in range(npairs):
-        if ptouch[k] == 0:
-            order[tail] = k
-            tail += 1
-    for row in range(pij.shape[0]):
-        tmp_i = pij[row, order]
-        pij[row, :npairs] = tmp_i
-    for row in range(pp.shape[0]):
-        tmp_f = pp[row, order]
-        pp[row, :npairs] = tmp_f
-    tmp_t = ptouch[order]
-    ptouch[:npairs] = tmp_t
+        else:
+            rest_i[rest] = ka
+            rest_j[rest] = kb
+            rest_s[rest] = shift
+            rest_cn[rest] = cn
+            rest += 1
+    for q in range(rest):
+        k = head + q
+        pi[k] = rest_i[q]
+        pj[k] = rest_j[q]
+        ps[k] = rest_s[q]
+        pcn[k] = rest_cn[q]
+        pft[k] = 0.0
+        pfn[k] = 0.0
+        ptouch[k] = 0
 
 
 @njit
@@ -281,7 +301,6 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
         pf, n, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, pij, pp, ptouch
     )
     _restore_history(pf, pid, par, npairs, pij, pp, ptouch, skey, sft, sfn, scount)
-    _touching_first(npairs, pij, pp, ptouch)
     meta[M_NPAIRS] = npairs
     pf[XREF, :n] = pf[X, :n]
     pf[ZREF, :n] = pf[Z, :n]
@@ -294,7 +313,8 @@ def _rebuild(pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft
 def _kick_drift(pf, n, par):
     """Kick and drift every grain, zero the forces.
 
-    Returns (h², first non-finite row or −1), where h bounds every grain's displacement Δ_i since
+    Returns (h², D², first non-finite row or −1), where D bounds every |Δ_i| (walls do not
+    move with the flow: the wall lists need it) and h bounds every grain's displacement Δ_i since
     the last rebuild relative to one common shift s (the mid-range of the Δ's):
     |Δ_i − s|² ≤ h² = ((max Δx − min Δx)/2)² + ((max Δz − min Δz)/2)². A pair's distance
     changes by at most |Δ_i − s| + |Δ_j − s|, so the list stays complete while h < skin/2,
@@ -346,7 +366,9 @@ def _kick_drift(pf, n, par):
             bad = p
     hx = 0.5 * (hi_x - lo_x)
     hz = 0.5 * (hi_z - lo_z)
-    return hx * hx + hz * hz, bad
+    ax = max(hi_x, -lo_x)
+    az = max(hi_z, -lo_z)
+    return hx * hx + hz * hz, ax * ax + az * az, bad
 
 
 @njit(inline="always")
@@ -460,9 +482,60 @@ def _pair_forces(pf, pid, par, pij, pp, ptouch, npairs, step, status, status_f):
     return worst
 
 
+@njit(inline="always")
+def _segment_box(wall, grow, period):
+    """A segment's bounding box grown by ``grow`` (x unbounded if periodic); planes: everything."""
+    x_lo = z_lo = -math.inf
+    x_hi = z_hi = math.inf
+    if wall[W_KIND] == SEGMENT:
+        ex = wall[W_LENGTH] * wall[W_UX]
+        ez = wall[W_LENGTH] * wall[W_UZ]
+        z_lo = min(wall[W_PZ], wall[W_PZ] + ez) - grow
+        z_hi = max(wall[W_PZ], wall[W_PZ] + ez) + grow
+        if period == 0.0:
+            x_lo = min(wall[W_PX], wall[W_PX] + ex) - grow
+            x_hi = max(wall[W_PX], wall[W_PX] + ex) + grow
+    return x_lo, x_hi, z_lo, z_hi
+
+
 @njit
-def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
-    """Forces of every grain–wall contact; returns the largest overlap ratio δ / r."""
+def _wall_lists(pf, n, walls, par, wtouch, wft, wfn, wlist, wcount, margin, r_max):
+    """For each wall, the rows (increasing) whose gap to it is below ``margin``.
+
+    A wall's distance function is 1-Lipschitz, so no other grain can touch the wall before
+    it has moved by ``margin``. Grains left out that still carry wall history lose it here,
+    as the force loop would do for a grain apart from the wall.
+    """
+    period = par[P_XMAX] - par[P_XMIN] if par[P_PERIODIC] != 0.0 else 0.0
+    x = pf[X]
+    z = pf[Z]
+    r = pf[R]
+    for k in range(walls.shape[0]):
+        wall = walls[k]
+        x_lo, x_hi, z_lo, z_hi = _segment_box(wall, r_max + margin, period)
+        c = 0
+        for p in range(n):
+            near = False
+            if x_lo <= x[p] <= x_hi and z_lo <= z[p] <= z_hi:
+                delta, nx, nz = wall_geometry(wall, x[p], z[p], r[p], period)
+                near = delta > -margin
+            if near:
+                wlist[k, c] = p
+                c += 1
+            elif wtouch[p, k] != 0:
+                wtouch[p, k] = 0
+                wft[p, k] = 0.0
+                wfn[p, k] = 0.0
+        wcount[k] = c
+
+
+@njit
+def _wall_forces(pf, walls, par, wft, wfn, wtouch, wlist, wcount, r_max, step, status, status_f):
+    """Forces of every grain–wall contact among the walls' candidate rows; returns the largest δ / r.
+
+    Each wall's candidates in increasing row order: the same additions, in the same order,
+    as a loop over every grain.
+    """
     dt = par[P_DT]
     kn_nom = par[P_KN]
     young = par[P_YOUNG]
@@ -485,27 +558,15 @@ def _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f):
     r = pf[R]
     m = pf[M]
     worst = 0.0
-    r_max = 0.0
-    for p in range(n):
-        r_max = max(r_max, r[p])
     for k in range(walls.shape[0]):
         wall = walls[k]
         muw = wall[W_FRICTION]
         if min_friction and mu < muw:
             muw = mu
         # a segment's box grown by r_max: grains outside it cannot touch (x unbounded if periodic)
-        segment = wall[W_KIND] == SEGMENT
-        x_lo = z_lo = -math.inf
-        x_hi = z_hi = math.inf
-        if segment:
-            ex = wall[W_LENGTH] * wall[W_UX]
-            ez = wall[W_LENGTH] * wall[W_UZ]
-            z_lo = min(wall[W_PZ], wall[W_PZ] + ez) - r_max
-            z_hi = max(wall[W_PZ], wall[W_PZ] + ez) + r_max
-            if period == 0.0:
-                x_lo = min(wall[W_PX], wall[W_PX] + ex) - r_max
-                x_hi = max(wall[W_PX], wall[W_PX] + ex) + r_max
-        for p in range(n):
+        x_lo, x_hi, z_lo, z_hi = _segment_box(wall, r_max, period)
+        for c in range(wcount[k]):
+            p = wlist[k, c]
             delta = 0.0
             nx = 0.0
             nz = 0.0
@@ -554,9 +615,17 @@ def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scoun
         meta[M_STEP] += n_steps
         return pij, pp, ptouch, skey, sft, sfn, worst
     r_max = pf[R, :n].max()
+    # wall candidate lists, made at this call's first step (walls move between calls) and at each
+    # rebuild, and again when some grain may have moved by WALL_LIST_VALID · margin since
+    margin = par[P_SKIN] if par[P_SKIN] > 0.0 else 0.5 * r_max
+    n_walls = walls.shape[0]
+    wlist = np.empty((n_walls, n), dtype=np.int64)
+    wcount = np.zeros(n_walls, dtype=np.int64)
+    wall_lists_made = False
+    moved_at_lists = 0.0
     for _ in range(n_steps):
         step = meta[M_STEP] + 1
-        spread2, bad = _kick_drift(pf, n, par)
+        spread2, moved2, bad = _kick_drift(pf, n, par)
         if bad >= 0:
             _report(status, status_f, BLOWUP_NAN, bad, EMPTY, step, 0.0)
             meta[M_STEP] = step
@@ -566,8 +635,15 @@ def advance(pf, pid, n, walls, par, meta, pij, pp, ptouch, skey, sft, sfn, scoun
             pij, pp, ptouch, skey, sft, sfn = _rebuild(
                 pf, pid, n, par, meta, pij, pp, ptouch, skey, sft, sfn, scount, wft, wfn, wtouch, r_max
             )
+            wall_lists_made = False
+            moved2 = 0.0  # the rebuild took the positions as the new reference
+        moved = math.sqrt(moved2)
+        if not wall_lists_made or moved + moved_at_lists >= WALL_LIST_VALID * margin:
+            _wall_lists(pf, n, walls, par, wtouch, wft, wfn, wlist, wcount, margin, r_max)
+            wall_lists_made = True
+            moved_at_lists = moved
         worst = max(worst, _pair_forces(pf, pid, par, pij, pp, ptouch, meta[M_NPAIRS], step, status, status_f))
-        worst = max(worst, _wall_forces(pf, n, walls, par, wft, wfn, wtouch, step, status, status_f))
+        worst = max(worst, _wall_forces(pf, walls, par, wft, wfn, wtouch, wlist, wcount, r_max, step, status, status_f))
         meta[M_STEP] = step
         if status[S_CODE] != OK:
             break
@@ -643,3 +719,58 @@ def contact_table(pf, pid, n, walls, par, pij, pp, ptouch, npairs, wft, wfn, wto
             branch[c, 1] = arm * nz
             c += 1
     return ci, cj, cw, normal, cfn, cft, overlap, branch
+
+
+@njit
+def contact_total(n, n_walls, ptouch, npairs, wtouch):
+    """How many contacts :func:`contact_table` would list (without building it)."""
+    total = 0
+    for k in range(npairs):
+        total += ptouch[k]
+    for p in range(n):
+        for w in range(n_walls):
+            total += wtouch[p, w]
+    return total
+
+
+@njit
+def overlap_ratios(pf, n, walls, par, pij, pp, ptouch, npairs, wtouch):
+    """δ / r_min of each contact, in :func:`contact_table`'s order and with its arithmetic."""
+    n_walls = walls.shape[0]
+    period = par[P_XMAX] - par[P_XMIN] if par[P_PERIODIC] != 0.0 else 0.0
+    out = np.empty(contact_total(n, n_walls, ptouch, npairs, wtouch), dtype=np.float64)
+    x = pf[X]
+    z = pf[Z]
+    r = pf[R]
+    c = 0
+    for k in range(npairs):
+        if ptouch[k] == 0:
+            continue
+        a = pij[PI, k]
+        b = pij[PJ, k]
+        dx = x[b] + pp[PS, k] - x[a]
+        dz = z[b] - z[a]
+        d = math.sqrt(dx * dx + dz * dz)
+        out[c] = (r[a] + r[b] - d) / min(r[a], r[b])
+        c += 1
+    for p in range(n):
+        for w in range(n_walls):
+            if wtouch[p, w] == 0:
+                continue
+            delta, nx, nz = wall_geometry(walls[w], x[p], z[p], r[p], period)
+            out[c] = delta / r[p]
+            c += 1
+    return out
+
+
+@njit
+def clear_pair_history(n, rows, pij, pp, ptouch, npairs):
+    """Forget the contact history of every listed pair that involves one of ``rows``."""
+    hit = np.zeros(n, dtype=np.bool_)
+    for q in range(rows.shape[0]):
+        hit[rows[q]] = True
+    for k in range(npairs):
+        if hit[pij[PI, k]] or hit[pij[PJ, k]]:
+            ptouch[k] = 0
+            pp[PFT, k] = 0.0
+            pp[PFN, k] = 0.0
