@@ -27,8 +27,10 @@ class Progress:
         self.next_percent = 0.0
 
     def retarget(self, target_s: float) -> None:
-        """Move the target (the measuring phase's planned end, once known)."""
+        """Move the target (the measuring phase's planned end, once known; back to the maximum
+        time when a measurement is rejected). The next update logs a line at once."""
         self.target_s = target_s
+        self.next_percent = 0.0
         if self.bar is not None:
             self.bar.total = round(target_s, 2)
             self.bar.refresh()
