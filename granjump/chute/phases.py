@@ -204,7 +204,7 @@ def final_status(figures: dict[str, float], nonuniformity: float, d: float, incl
     depth_grains = figures["incoming_depth_m"] / d
     failed = failed_criteria(figures, settings, nonuniformity)
     if depth_grains < settings.thin_incoming_grains:
-        steadiness = ("missed the steady criteria: " + "; ".join(failed)) if failed else "every steady criterion held"
+        steadiness = ("missed the steady criteria: " + "; ".join(failed)) if failed else "met every steady criterion"
         return "thin_incoming", (f"the incoming flow is {depth_grains:.2f} grains deep, under "
                                  f"{settings.thin_incoming_grains:g}; the measuring phase {steadiness}")
     if failed:
