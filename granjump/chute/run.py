@@ -251,14 +251,16 @@ class JumpRun:
                 started = wallclock.perf_counter()
                 sim.run(steps)
                 self.engine_wall_s += wallclock.perf_counter() - started
-                worst, overlap_p99 = sim.overlap_stats()
-                overlap_max = max(overlap_max, worst)
-                contacts = sim.contacts()
+                overlap_max = max(overlap_max, sim.largest_overlap)
                 if measuring:
+                    contacts = sim.contacts()
                     self._sample_fields(contacts)
         except SimulationError as err:
             self.phases.finish("blow_up", f"the engine stopped at t = {sim.time:.3f} s: {err}")
             return None
+        _, overlap_p99 = sim.overlap_stats()  # the period's end, as the contacts below
+        if contacts is None:
+            contacts = sim.contacts()
         gate.opening = float(sim.walls[GATE_WALL].point[1])  # the planned opening, to rounding
         self.contact_steps += len(contacts) * self.settings.control_period_steps
         ratios = overlap_ratios(contacts.i, contacts.j, contacts.overlap, sim.radii)

@@ -400,6 +400,11 @@ class Simulation:
         ks = self.law.tangential_ratio * kn
         return float(np.sum(0.5 * kn * c.overlap**2 + c.tangential_force**2 / (2.0 * ks)))
 
+    @property
+    def largest_overlap(self) -> float:
+        """The largest δ / r_min over the steps of the last run (no contact table needed)."""
+        return float(self._worst)
+
     def overlap_stats(self) -> tuple[float, float]:
         """(largest δ / r_min over the steps of the last run, 99th percentile of δ / r_min now)."""
         ratio = overlap_ratios(self._state, self._par)

@@ -136,6 +136,7 @@ class FieldAccumulator:
             s["momentum_xx_sum"],
             s["momentum_zz_sum"],
             s["momentum_xz_sum"],
+            True,
         )
         deposit_contacts(
             positions,
@@ -260,9 +261,10 @@ class FieldAccumulator:
         return accumulator
 
 
-# Per-cell sums kept for each time block, and the scratch sinks deposit_discs also fills.
+# Per-cell sums kept for each time block (deposit_discs without the higher moments, whose
+# arrays it then leaves alone).
 _BLOCK_SUMS = ("area_sum", "mass_sum", "momentum_x_sum")
-_BLOCK_SCRATCH = 4
+_UNUSED = np.zeros((0, 0))
 #: the block fields of sim.nc: dimensions (block, z_block, x_block)
 FIELDS_BLOCK = ("block_area_fraction", "block_mass_density", "block_momentum_x")
 
@@ -288,7 +290,6 @@ class BlockAccumulator:
         nz, nx = grid.shape
         self.samples = np.zeros(self.n_blocks, dtype=np.int64)
         self._sums = {name: np.zeros((self.n_blocks, nz, nx)) for name in _BLOCK_SUMS}
-        self._scratch = [np.zeros((nz, nx)) for _ in range(_BLOCK_SCRATCH)]
 
     def add_sample(self, positions, velocities, radii, masses, block):
         """Add one snapshot of the grains (shapes as ``FieldAccumulator.add_sample``) to ``block``."""
@@ -314,7 +315,8 @@ class BlockAccumulator:
             s["area_sum"][block],
             s["mass_sum"][block],
             s["momentum_x_sum"][block],
-            *self._scratch,
+            *(_UNUSED,) * 4,
+            False,
         )
         self.samples[block] += 1
 

@@ -111,12 +111,104 @@ def _wrap(x, x_min, period):
 
 
 @njit
-def _cell_index(edges, value):
-    """Index k with edges[k] ≤ value < edges[k+1], or −1 outside the grid."""
-    k = np.searchsorted(edges, value, side="right") - 1
+def _cell_index(edges, value, per_width):
+    """Index k with edges[k] ≤ value < edges[k+1], or −1 outside the grid (``per_width``: cells
+    per unit length, the guess of ``_edges_below``)."""
+    k = _edges_below(edges, value, True, per_width) - 1
     if k < 0 or k >= edges.shape[0] - 1:
         return -1
     return k
+
+
+@njit
+def _per_width(edges):
+    """Cells per unit length of a grid's ``edges`` (the guess of ``_edges_below``)."""
+    return (edges.shape[0] - 1) / (edges[-1] - edges[0])
+
+
+@njit
+def _edges_below(edges, value, inclusive, per_width):
+    """``np.searchsorted(edges, value, side="right" if inclusive else "left")``: how many edges
+    lie below ``value`` (or at it, if ``inclusive``), found from the guess (value − edges[0]) ·
+    ``per_width`` and a walk to the exact count, a step or two on a near-uniform grid."""
+    n = edges.shape[0]
+    guess = (value - edges[0]) * per_width + 1.0
+    k = 0 if not guess > 0.0 else (n if guess >= n else int(guess))
+    if inclusive:
+        while k > 0 and edges[k - 1] > value:
+            k -= 1
+        while k < n and edges[k] <= value:
+            k += 1
+    else:
+        while k > 0 and edges[k - 1] >= value:
+            k -= 1
+        while k < n and edges[k] < value:
+            k += 1
+    return k
+
+
+@njit
+def _quadrant_area(level, c, p_c, x, p_x, r):
+    """Area of the disc of radius r at the origin with z <= ``level`` and x <= ``x``, both
+    already clamped to [−r, r]; c = √(r² − level²), p_c = P(c) and p_x = P(x) with P the chord
+    primitive (``_chord_primitive``), so that a grain's nodes share their square roots and arcs.
+
+    The integrand over x is min(level, s) + s (s = √(r² − x²)) for level ≥ 0, which is 2 s for
+    |x| ≥ c and level + s inside, and (level + s)₊ for level < 0, non-zero only for |x| < c.
+    """
+    p_low = -0.25 * math.pi * r * r  # P(−r)
+    if level >= 0.0:
+        left = p_x if x < -c else -p_c  # P(min(x, −c))
+        right = p_x if x > c else p_c  # P(max(x, c))
+        return (p_x - p_low) + (left - p_low) + level * (min(max(x, -c), c) + c) + (right - p_c)
+    inside = min(max(x, -c), c)
+    p_inside = p_x if -c < x < c else (p_c if x >= c else -p_c)
+    return p_inside + p_c + level * (inside + c)
+
+
+@njit
+def _clamped_primitive(value, r):
+    """(v, P(v)) for v = value clamped to [−r, r]: an edge beyond the disc needs no arc."""
+    quarter = 0.25 * math.pi * r * r  # P(r)
+    if value <= -r:
+        return -r, -quarter
+    if value >= r:
+        return r, quarter
+    return value, _chord_primitive(value, r)
+
+
+@njit
+def _disc_patch(cx, cz, r, x_edges, z_edges, kx0, kx1, kz0, kz1, xs, p_x, corners, patch):
+    """The exact areas of the disc (centre (cx, cz), radius r) in the cells kz0 ≤ kz < kz1,
+    kx0 ≤ kx < kx1, into patch[kz − kz0, kx − kx0].
+
+    Each cell's area is a difference of the disc's quadrant areas at its four corners
+    (``_quadrant_area``, kept per corner in ``corners``): one arc per edge that cuts the disc
+    instead of several per cell, the same areas as ``disc_rectangle_area`` up to rounding (a
+    few ulps of πr²; a cell the disc misses gets exactly 0).
+    """
+    n_x = kx1 - kx0 + 1
+    for i in range(n_x):
+        xs[i], p_x[i] = _clamped_primitive(x_edges[kx0 + i] - cx, r)
+    for j in range(kz1 - kz0 + 1):
+        level = min(max(z_edges[kz0 + j] - cz, -r), r)
+        chord = math.sqrt((r - level) * (r + level))
+        p_chord = _chord_primitive(chord, r) if chord > 0.0 else 0.0
+        for i in range(n_x):
+            corners[j, i] = _quadrant_area(level, chord, p_chord, xs[i], p_x[i], r)
+    rounding = 16.0 * np.finfo(np.float64).eps * r * r
+    for j in range(kz1 - kz0):
+        for i in range(kx1 - kx0):
+            area = corners[j + 1, i + 1] - corners[j + 1, i] - corners[j, i + 1] + corners[j, i]
+            patch[j, i] = area if area > rounding else 0.0
+
+
+@njit
+def _patch_scratch(radii, edges):
+    """Scratch for ``_disc_patch``: the most edges a disc of ``radii`` can span on ``edges`` (+2)."""
+    widths = edges[1:] - edges[:-1]
+    r_max = radii.max() if radii.shape[0] else 0.0
+    return min(edges.shape[0], int(2.0 * r_max / widths.min()) + 3)
 
 
 @njit
@@ -135,60 +227,74 @@ def deposit_discs(
     momentum_xx_sum,
     momentum_zz_sum,
     momentum_xz_sum,
+    moments,
 ):
     """Add one sample's disc cross-sections, mass and momenta to the per-cell sums.
 
     For disc p (centre c_p, radius r_p, mass m_p, velocity u_p) and cell C with exact overlap
-    area a_pC (``disc_rectangle_area``), the weight w_pC = m_p a_pC / (π r_p²) is added:
-    area_sum += a_pC, mass_sum += w_pC, momentum_α_sum += w_pC u_α, momentum_αβ_sum +=
-    w_pC u_α u_β. On a periodic domain the disc is wrapped and its images at ±period are cut too.
+    area a_pC (``_disc_patch``, the same as ``disc_rectangle_area``), the weight
+    w_pC = m_p a_pC / (π r_p²) is added: area_sum += a_pC, mass_sum += w_pC,
+    momentum_x_sum += w_pC u_x, and, with ``moments``, momentum_z_sum += w_pC u_z and
+    momentum_αβ_sum += w_pC u_α u_β (without, those four arrays are not touched and may be
+    empty). On a periodic domain the disc is wrapped and its images at ±period are cut too.
     """
     nx = x_edges.shape[0] - 1
     nz = z_edges.shape[0] - 1
     x_min = x_edges[0]
-    breaks = np.empty(_MAX_BREAKS)
+    if positions.shape[0] == 0:
+        return
+    x_nodes = _patch_scratch(radii, x_edges)
+    z_nodes = _patch_scratch(radii, z_edges)
+    x_per_width = _per_width(x_edges)
+    z_per_width = _per_width(z_edges)
+    xs = np.empty(x_nodes)
+    p_x = np.empty(x_nodes)
+    corners = np.empty((z_nodes, x_nodes))
+    patch = np.empty((z_nodes, x_nodes))
     for p in range(positions.shape[0]):
         r = radii[p]
         cz = positions[p, 1]
         mass_per_area = masses[p] / (math.pi * r * r)
         ux = velocities[p, 0]
         uz = velocities[p, 1]
-        kz0 = max(np.searchsorted(z_edges, cz - r, side="right") - 1, 0)
-        kz1 = min(np.searchsorted(z_edges, cz + r, side="left"), nz)
+        kz0 = max(_edges_below(z_edges, cz - r, True, z_per_width) - 1, 0)
+        kz1 = min(_edges_below(z_edges, cz + r, False, z_per_width), nz)
         if kz0 >= kz1:
             continue
         centre_x = _wrap(positions[p, 0], x_min, period)
         n_images = 3 if period > 0.0 else 1
         for image in range(n_images):
             cx = centre_x + (image - 1) * period if period > 0.0 else centre_x
-            kx0 = max(np.searchsorted(x_edges, cx - r, side="right") - 1, 0)
-            kx1 = min(np.searchsorted(x_edges, cx + r, side="left"), nx)
+            kx0 = max(_edges_below(x_edges, cx - r, True, x_per_width) - 1, 0)
+            kx1 = min(_edges_below(x_edges, cx + r, False, x_per_width), nx)
+            if kx0 >= kx1:
+                continue
+            _disc_patch(cx, cz, r, x_edges, z_edges, kx0, kx1, kz0, kz1, xs, p_x, corners, patch)
             for kz in range(kz0, kz1):
                 for kx in range(kx0, kx1):
-                    a = _disc_rectangle_area(
-                        cx, cz, r, x_edges[kx], x_edges[kx + 1], z_edges[kz], z_edges[kz + 1], breaks
-                    )
+                    a = patch[kz - kz0, kx - kx0]
                     if a <= 0.0:
                         continue
                     w = mass_per_area * a
                     area_sum[kz, kx] += a
                     mass_sum[kz, kx] += w
                     momentum_x_sum[kz, kx] += w * ux
-                    momentum_z_sum[kz, kx] += w * uz
-                    momentum_xx_sum[kz, kx] += w * ux * ux
-                    momentum_zz_sum[kz, kx] += w * uz * uz
-                    momentum_xz_sum[kz, kx] += w * ux * uz
+                    if moments:
+                        momentum_z_sum[kz, kx] += w * uz
+                        momentum_xx_sum[kz, kx] += w * ux * ux
+                        momentum_zz_sum[kz, kx] += w * uz * uz
+                        momentum_xz_sum[kz, kx] += w * ux * uz
 
 
 @njit
-def _add_edge_crossings(edges, shift, start, step, t_buffer, n):
+def _add_edge_crossings(edges, per_width, shift, start, step, t_buffer, n):
     """Append to t_buffer the parameters t ∈ (0, 1) where start + t·step crosses edges + shift."""
     if step == 0.0:
         return n
     lo = min(start, start + step) - shift
     hi = max(start, start + step) - shift
-    k0 = np.searchsorted(edges, lo, side="right")
-    k1 = np.searchsorted(edges, hi, side="left")
+    k0 = _edges_below(edges, lo, True, per_width)
+    k1 = _edges_below(edges, hi, False, per_width)
     for k in range(k0, k1):
         t_buffer[n] = (edges[k] + shift - start) / step
         n += 1
@@ -223,6 +329,8 @@ def deposit_contacts(
     nx = x_edges.shape[0] - 1
     nz = z_edges.shape[0] - 1
     x_min = x_edges[0]
+    x_per_width = _per_width(x_edges)
+    z_per_width = _per_width(z_edges)
     # crossings: each edge at most once per image (three images when periodic), plus the ends
     t_buffer = np.empty(3 * (nx + 1) + (nz + 1) + 2)
     n_images = 3 if period > 0.0 else 1
@@ -244,8 +352,8 @@ def deposit_contacts(
         n += 1
         for image in range(n_images):
             shift = (image - 1) * period if period > 0.0 else 0.0
-            n = _add_edge_crossings(x_edges, shift, start_x, bx, t_buffer, n)
-        n = _add_edge_crossings(z_edges, 0.0, start_z, bz, t_buffer, n)
+            n = _add_edge_crossings(x_edges, x_per_width, shift, start_x, bx, t_buffer, n)
+        n = _add_edge_crossings(z_edges, z_per_width, 0.0, start_z, bz, t_buffer, n)
         t_buffer[n] = 1.0
         n += 1
         _sort_head(t_buffer, n)
@@ -254,8 +362,8 @@ def deposit_contacts(
             if fraction <= 0.0:
                 continue
             t_mid = 0.5 * (t_buffer[k] + t_buffer[k + 1])
-            kx = _cell_index(x_edges, _wrap(start_x + t_mid * bx, x_min, period))
-            kz = _cell_index(z_edges, start_z + t_mid * bz)
+            kx = _cell_index(x_edges, _wrap(start_x + t_mid * bx, x_min, period), x_per_width)
+            kz = _cell_index(z_edges, start_z + t_mid * bz, z_per_width)
             if kx < 0 or kz < 0:
                 continue
             stress_xx_sum[kz, kx] += virial_xx * fraction
@@ -286,11 +394,12 @@ def deposit_bed_forces(
     shear_sum += −F_x (positive downslope).
     """
     x_min = x_edges[0]
+    x_per_width = _per_width(x_edges)
     for c in range(contact_i.shape[0]):
         if contact_wall[c] != bed_wall:
             continue
         p = contact_i[c]
-        kx = _cell_index(x_edges, _wrap(positions[p, 0] + branch[c, 0], x_min, period))
+        kx = _cell_index(x_edges, _wrap(positions[p, 0] + branch[c, 0], x_min, period), x_per_width)
         if kx < 0:
             continue
         nxc = normal[c, 0]

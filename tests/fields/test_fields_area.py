@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from granjump.fields import disc_rectangle_area
+from granjump.fields.kernels import _edges_below, deposit_discs
 
 RADIUS = 0.02
 DISC_AREA = math.pi * RADIUS**2
@@ -107,3 +108,53 @@ def test_edges_a_rounding_error_inside_the_disc_lose_nothing():
         0.1, 0.06, RADIUS, 0.08, 0.12, 0.06, 0.08
     )
     assert total == pytest.approx(DISC_AREA, rel=1e-15)
+
+
+def _deposited_areas(cx, cz, r, x_edges, z_edges, period=0.0):
+    """The areas ``deposit_discs`` gives one disc on a grid (its area sums after one sample)."""
+    nz, nx = z_edges.size - 1, x_edges.size - 1
+    sums = [np.zeros((nz, nx)) for _ in range(7)]
+    deposit_discs(
+        np.array([[cx, cz]]), np.zeros((1, 2)), np.array([r]), np.ones(1), x_edges, z_edges, period, *sums, True
+    )
+    return sums[0]
+
+
+def test_deposit_cuts_each_disc_as_the_per_cell_area():
+    """The deposit's corner-difference areas are the per-cell exact areas, cell by cell, to a
+    few ulps of the disc's area; cells the disc misses get exactly nothing."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        r = rng.uniform(0.2, 1.5) * RADIUS
+        x_edges = np.cumsum(np.r_[-3 * RADIUS, rng.uniform(0.2, 2.0, 12) * RADIUS])
+        z_edges = np.cumsum(np.r_[-3 * RADIUS, rng.uniform(0.2, 2.0, 12) * RADIUS])
+        cx = rng.uniform(x_edges[0], x_edges[-1])
+        cz = rng.uniform(z_edges[0], z_edges[-1])
+        areas = _deposited_areas(cx, cz, r, x_edges, z_edges)
+        for k in range(z_edges.size - 1):
+            for m in range(x_edges.size - 1):
+                exact = disc_rectangle_area(cx, cz, r, x_edges[m], x_edges[m + 1], z_edges[k], z_edges[k + 1])
+                assert abs(areas[k, m] - exact) <= 1e-13 * math.pi * r * r
+                if exact == 0.0:
+                    assert areas[k, m] == 0.0
+
+
+def test_deposit_of_a_disc_on_a_cell_corner_and_inside_one_cell():
+    x_edges = z_edges = np.array([-FAR, 0.0, FAR])
+    quarters = _deposited_areas(0.0, 0.0, RADIUS, x_edges, z_edges)
+    np.testing.assert_allclose(quarters, DISC_AREA / 4, rtol=1e-14)
+    whole = _deposited_areas(0.3, 0.4, RADIUS, x_edges, z_edges)
+    assert whole[1, 1] == pytest.approx(DISC_AREA, rel=1e-15)
+    assert whole[0, 0] == whole[0, 1] == whole[1, 0] == 0.0
+
+
+def test_edge_counts_are_searchsorted_on_any_grid():
+    """The deposit's guessed-and-walked edge counts are numpy's, on uneven grids, at edges and beyond."""
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        edges = np.cumsum(np.r_[rng.uniform(-1, 1), rng.uniform(0.01, 1.0, rng.integers(1, 30)) ** 3])
+        values = np.r_[edges, rng.uniform(edges[0] - 1, edges[-1] + 1, 50), -1e9, 1e9]
+        per_width = (edges.size - 1) / (edges[-1] - edges[0])
+        for value in values:
+            for inclusive, side in ((True, "right"), (False, "left")):
+                assert _edges_below(edges, value, inclusive, per_width) == np.searchsorted(edges, value, side=side)
