@@ -35,8 +35,6 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from scipy.optimize import brentq
-
 from granjump.errors import InputError
 
 #: bracket for the damping-ratio root find; e(ξ_max) ≈ 1/(4 ξ_max²) is far below any usable e.
@@ -69,6 +67,8 @@ def damping_ratio_from_restitution(restitution: float) -> float:
         raise InputError(f"restitution e = {restitution} is outside (0, 1] (e = 0 would need an infinite dashpot)")
     if restitution == 1.0:
         return 0.0
+    from scipy.optimize import brentq  # here: scipy.optimize takes 0.7 s to import, a run needs it once
+
     return brentq(
         lambda z: restitution_from_damping_ratio(z) - restitution,
         0.0,
