@@ -217,7 +217,11 @@ class SceneSettings:
         "flow-through times M*/Q_in",
     )
     setpoint_deadband_over_d: float = setting(
-        2.0, unit="1", **_NON_NEGATIVE, description="the outer loop rests while the toe is this many d from its target"
+        5.0,
+        unit="1",
+        **_NON_NEGATIVE,
+        description="the outer loop rests while the toe is this many d from its target (well inside the settle "
+        "window's toe allowance of steady_toe_travel_depths incoming depths, some 9 d at d = 4 cm)",
     )
     setpoint_min_fraction: float = setting(
         0.5,

@@ -87,7 +87,9 @@ def test_outer_loop_trims_towards_the_toe_target_within_bounds():
     gate.trim_setpoint(x_target - 1.0, 100.0, math.nan)
     assert gate.state.setpoint < 100.0
     gate.open(holdup=100.0)
-    gate.trim_setpoint(x_target + 1.5 * D, 100.0, math.nan)  # inside the dead band of 2 d
+    gate.trim_setpoint(
+        x_target + 0.9 * SceneSettings().setpoint_deadband_over_d * D, 100.0, math.nan
+    )  # in the dead band
     assert gate.state.setpoint == 100.0
     gate.trim_setpoint(math.nan, 100.0, math.nan)  # toe lost: no wind-up
     assert gate.state.setpoint == 100.0
@@ -169,6 +171,6 @@ def test_toe_and_holdup_reach_their_targets_in_a_fixed_number_of_flow_through_ti
             gate.update(holdup)
             gate.state.opening = gate.state.target
         toe = x0 - holdup / per_length
-        # the toe within the dead band of 2 d (and a little), the hold-up on its set-point
-        assert abs(toe - x_target) < 0.12, (inflow, per_length)
+        # the toe within the dead band (and a little), the hold-up on its set-point
+        assert abs(toe - x_target) < SceneSettings().setpoint_deadband_over_d * D + 0.04, (inflow, per_length)
         assert abs(holdup - gate.state.setpoint) / gate.state.setpoint < 0.005, (inflow, per_length)
