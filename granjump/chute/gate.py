@@ -53,7 +53,7 @@ hold-up has reached M* (so that the inner loop's lag does not wind the outer loo
 λ right, M* reaches the mass that puts the toe on its target in τ_x and M follows in τ_M:
 two first-order lags, no overshoot. A dead band |x_pred − x_target| < 5 d (``setpoint_deadband_over_d``;
 at 2 d the set-point kept moving while the settle window waited for the hold-up to reach it,
-and 14 runs at d = 4 cm settled in 3.05 T on average, at 5 d in 2.31 T); M* kept within
+and 14 runs at d = 4 cm settled in 3.06 T on average, at 5 d in 2.31 T); M* kept within
 [0.5, 2] times its value at opening (the reference at 15° wound it up eightfold once its toe
 detector had lost the jump). The reference's loop, dM*/dt = M*(x_toe − x_target)/(L · 8 s),
 took 1.3 to 3 T.

@@ -205,10 +205,9 @@ def _disc_patch(cx, cz, r, x_edges, z_edges, kx0, kx1, kz0, kz1, xs, p_x, corner
 
 @njit
 def _patch_scratch(radii, edges):
-    """Scratch for ``_disc_patch``: the most edges a disc of ``radii`` can span on ``edges`` (+2)."""
+    """Scratch for ``_disc_patch``: the most edges a disc of ``radii`` (at least one) can span on ``edges``."""
     widths = edges[1:] - edges[:-1]
-    r_max = radii.max() if radii.shape[0] else 0.0
-    return min(edges.shape[0], int(2.0 * r_max / widths.min()) + 3)
+    return min(edges.shape[0], int(2.0 * radii.max() / widths.min()) + 3)
 
 
 @njit
