@@ -31,11 +31,9 @@ from granjump.jit import njit
 
 
 @njit
-def history_to_slots(state):
-    """Copy every touching pair's (other id, F_t, F_n) into the slots of its smaller-id grain.
-
-    Returns the state, with wider slots when a grain owns more touching pairs than fit.
-    """
+def _park(state):
+    """One pass over the pairs: each touching pair's (other id, F_t, F_n) into its smaller-id grain's
+    next slot while there is one; sets every grain's count (also past the slots) and returns the largest."""
     pid = state.particle_id
     n = pid.shape[0]
     npairs = state.counters[C_NPAIRS]
@@ -43,23 +41,15 @@ def history_to_slots(state):
     pj = state.pair_index[PAIR_B]
     touching = state.pair_touching
     count = state.slot_count
-    for p in range(n):
-        count[p] = 0
-    for k in range(npairs):
-        if touching[k] != 0:
-            a = pi[k] if pid[pi[k]] < pid[pj[k]] else pj[k]
-            count[a] += 1
-    most = 0
-    for p in range(n):
-        most = max(most, count[p])
-        count[p] = 0
-    if most > state.slot_partner.shape[1]:
-        state = grown_slots(state, max(most, 2 * state.slot_partner.shape[1]))
     partner = state.slot_partner
     slot_ft = state.slot_tangential_force
     slot_fn = state.slot_normal_force
     pft = state.pair_fields[PAIR_FT]
     pfn = state.pair_fields[PAIR_FN]
+    width = partner.shape[1]
+    for p in range(n):
+        count[p] = 0
+    most = 0
     for k in range(npairs):
         if touching[k] == 0:
             continue
@@ -68,10 +58,26 @@ def history_to_slots(state):
         if pid[b] < pid[a]:
             a, b = b, a
         c = count[a]
-        partner[a, c] = pid[b]
-        slot_ft[a, c] = pft[k]
-        slot_fn[a, c] = pfn[k]
+        if c < width:
+            partner[a, c] = pid[b]
+            slot_ft[a, c] = pft[k]
+            slot_fn[a, c] = pfn[k]
         count[a] = c + 1
+        most = max(most, c + 1)
+    return most
+
+
+@njit
+def history_to_slots(state):
+    """Copy every touching pair's (other id, F_t, F_n) into the slots of its smaller-id grain.
+
+    Returns the state, with wider slots (and the pass made again) when a grain owns more
+    touching pairs than fit.
+    """
+    most = _park(state)
+    if most > state.slot_partner.shape[1]:
+        state = grown_slots(state, max(most, 2 * state.slot_partner.shape[1]))
+        _park(state)
     return state
 
 
