@@ -43,7 +43,7 @@ def time_step(law: ContactLaw, settings: SceneSettings) -> float:
 def engine_options(settings: SceneSettings) -> EngineOptions:
     """The engine's options: its defaults, so that a run stops only on a divergence (a non-finite
     state, a grain's centre through a wall or inside another grain), never on an overlap: a large
-    overlap of these soft grains is their physics, recorded (:mod:`granjump.chute.overlaps`).
+    overlap of these soft grains is their physics, recorded (:class:`granjump.chute.run.Stepped`).
     (The wall-friction rule is the scene's: its walls carry the effective friction, see
     :func:`run_walls`.)"""
     return EngineOptions()

@@ -40,7 +40,6 @@ from granjump.chute.frames import (
 )
 from granjump.chute.gate import GateController, GateState, displaced_per_length
 from granjump.chute.geometry import BED_WALL, GATE_WALL, SceneGeometry, scene_geometry
-from granjump.chute.overlaps import count_above, overlap_ratios
 from granjump.chute.phases import (
     MEASURE,
     MEASURED,
@@ -95,8 +94,14 @@ WINDOW_SERIES = {
 @dataclass(frozen=True)
 class Stepped:
     """What the engine's steps of one period report: the largest overlap over them, the 99th
-    percentile at the period's end (each over the smaller radius of the pair), the contacts then
-    and how many of them overlap more than ``overlap_count_fraction``."""
+    percentile at the period's end (each over the smaller radius of the pair, over the grain's
+    for a wall contact), the contacts then and how many of them overlap more than
+    ``overlap_count_fraction`` (0.3).
+
+    Overlaps of these soft grains are a recorded diagnostic, not a stop: a grain hitting the
+    gate head-on at v = 6 m/s overlaps it by v sqrt(m / k_n) / r = 0.61 of its radius at
+    E = 1e6 Pa, whatever its restitution, the physics of grains this soft (the paper's YADE
+    runs went on through them), not a numerical failure."""
 
     overlap_max: float
     overlap_p99: float
@@ -258,15 +263,12 @@ class JumpRun:
         except SimulationError as err:
             self.phases.finish("blow_up", f"the engine stopped at t = {sim.time:.3f} s: {err}")
             return None
-        _, overlap_p99 = sim.overlap_stats()  # the period's end, as the contacts below
-        if contacts is None:
-            contacts = sim.contacts()
+        # the period's end, as the contacts below
+        _, overlap_p99, n_above = sim.overlap_stats(above=self.settings.overlap_count_fraction)
+        n_contacts = len(contacts) if contacts is not None else sim.contact_count()
         gate.opening = float(sim.walls[GATE_WALL].point[1])  # the planned opening, to rounding
-        self.contact_steps += len(contacts) * self.settings.control_period_steps
-        ratios = overlap_ratios(contacts.i, contacts.j, contacts.overlap, sim.radii)
-        return Stepped(
-            overlap_max, overlap_p99, len(contacts), count_above(ratios, self.settings.overlap_count_fraction)
-        )
+        self.contact_steps += n_contacts * self.settings.control_period_steps
+        return Stepped(overlap_max, overlap_p99, n_contacts, n_above)
 
     def _grains(self) -> Grains:
         """The grains at the period's end, with their energies."""

@@ -1,4 +1,4 @@
-"""Read-out kernels: the current contacts as flat arrays, their count, their overlap ratios.
+"""Read-out kernels: the current contacts as flat arrays, their count, their overlap ratios and their summary.
 
 One helper, :func:`contact_geometry`, walks the touching contacts (grain pairs in list
 order, then wall contacts by grain row and wall) and gives each one's geometry; the table
@@ -143,3 +143,39 @@ def overlap_ratios(state, parameters):
         else:
             out[c] = overlap[c] / r[row_i[c]]
     return out
+
+
+@njit
+def percentile(values, q):
+    """``np.percentile(values, q)`` (its default, linear method) bit for bit, by partial sorting;
+    ``values`` non-empty, without NaN."""
+    n = values.shape[0]
+    virtual = (n - 1) * (q / 100.0)
+    below = math.floor(virtual)
+    i = min(max(int(below), 0), n - 1)
+    j = min(i + 1, n - 1)
+    gamma = virtual - below
+    part = np.partition(values, i)
+    a = part[i]
+    b = a
+    if j > i:
+        b = part[j]
+        for k in range(j + 1, n):
+            b = min(b, part[k])
+    diff = b - a
+    if gamma >= 0.5:
+        return b - diff * (1.0 - gamma)
+    return a + diff * gamma
+
+
+@njit
+def overlap_summary(state, parameters, q, above):
+    """(q-th percentile of the contacts' δ / r_min, how many exceed ``above``); (0.0, 0) without contacts."""
+    ratio = overlap_ratios(state, parameters)
+    if ratio.shape[0] == 0:
+        return 0.0, 0
+    count = 0
+    for c in range(ratio.shape[0]):
+        if ratio[c] > above:
+            count += 1
+    return percentile(ratio, q), count

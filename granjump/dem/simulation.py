@@ -17,7 +17,7 @@ from granjump.dem.history import clear_pair_history
 from granjump.dem.integrate import accelerations
 from granjump.dem.material import ContactLaw
 from granjump.dem.options import EngineOptions
-from granjump.dem.readout import contact_table, contact_total, overlap_ratios
+from granjump.dem.readout import contact_table, contact_total, overlap_summary
 from granjump.dem.state import EngineState, new_state
 from granjump.dem.step import advance
 from granjump.dem.threaded_step import advance_threaded
@@ -405,12 +405,11 @@ class Simulation:
         """The largest δ / r_min over the steps of the last run (no contact table needed)."""
         return float(self._worst)
 
-    def overlap_stats(self) -> tuple[float, float]:
-        """(largest δ / r_min over the steps of the last run, 99th percentile of δ / r_min now)."""
-        ratio = overlap_ratios(self._state, self._par)
-        if ratio.size == 0:
-            return float(self._worst), 0.0
-        return float(self._worst), float(np.percentile(ratio, _PERCENTILE))
+    def overlap_stats(self, above: float = math.inf) -> tuple[float, float, int]:
+        """(largest δ / r_min over the steps of the last run, 99th percentile of δ / r_min now,
+        the contacts now with δ / r_min > ``above``); δ / r for a wall contact."""
+        p99, count = overlap_summary(self._state, self._par, _PERCENTILE, float(above))
+        return float(self._worst), float(p99), int(count)
 
     # ------------------------------------------------------------------ changing the scene
     def set_wall(self, k: int, point=None, direction=None, length=None, velocity=None) -> None:

@@ -1,10 +1,9 @@
-"""The energy divergence test and the overlap diagnostic."""
+"""The energy divergence test."""
 
 import numpy as np
 import pytest
 
 from granjump.chute.energy import EnergyBudget, kinetic_energies, potential_energies
-from granjump.chute.overlaps import count_above, overlap_ratios
 from granjump.chute.run import JumpRun
 from granjump.chute.settings import RunParameters, scene_settings
 
@@ -32,15 +31,6 @@ def test_energies_by_hand():
     budget.insert(np.array([1.0, 2.0]))
     budget.remove(np.array([4.0]))
     assert budget.supplied == 9.0 and budget.excess(9.9) == pytest.approx(0.1)
-
-
-def test_overlap_ratios_by_hand():
-    radii = np.array([0.02, 0.01, 0.03])
-    i, j = np.array([0, 0, 2]), np.array([1, -1, -1])
-    overlap = np.array([0.004, 0.004, 0.012])
-    ratios = overlap_ratios(i, j, overlap, radii)
-    assert ratios == pytest.approx([0.4, 0.2, 0.4])
-    assert count_above(ratios, 0.3) == 2 and count_above(ratios, 0.5) == 0
 
 
 def test_the_grains_never_hold_more_energy_than_was_put_in():
