@@ -121,60 +121,63 @@ def parked_range(slots, pid, r, m, parameters, index, first, end, touch, hist, o
 
 
 @njit
-def restore_history(state, parameters, npairs):
-    """Set each new pair's c_n, take its history back from the slots, touching pairs first.
-
-    The list ends as a stable partition of the built one: the pairs touching now (compacted
-    in place, in build order), then the others (in build order, through a buffer). The
-    contact test in the force loop then branches predictably: contacts last many steps.
-    """
-    pair_index = state.pair_index
+def place_pairs(pair_index, pair_fields, touching, scratch_index, scratch_shift, touch, hist, src, k0, n, head, rest):
+    """Pairs src..src+n−1 of the scratch (their history at touch[k0 + j], hist[k0 + j]) into the
+    state's list (its ``pair_index``, ``pair_fields``, ``touching``): the touching ones from
+    position ``head`` on, the others from ``rest`` on."""
     pi = pair_index[PAIR_A]
     pj = pair_index[PAIR_B]
-    ps = state.pair_fields[PAIR_SHIFT]
-    pcn = state.pair_fields[PAIR_DASHPOT]
-    pft = state.pair_fields[PAIR_FT]
-    pfn = state.pair_fields[PAIR_FN]
-    touching = state.pair_touching
+    ps = pair_fields[PAIR_SHIFT]
+    pcn = pair_fields[PAIR_DASHPOT]
+    pft = pair_fields[PAIR_FT]
+    pfn = pair_fields[PAIR_FN]
+    one = np.uint64(1)
+    # (unsigned positions: no negative-index wrap-around on the dozen arrays of this loop)
+    hd = np.uint64(head)
+    rs = np.uint64(rest)
+    src0 = np.uint64(src)
+    k_0 = np.uint64(k0)
+    for j in range(np.uint64(n)):
+        k = k_0 + j
+        if touch[k]:
+            dest = hd
+            hd += one
+            pft[dest] = hist[k, 0]
+            pfn[dest] = hist[k, 1]
+            touching[dest] = 1
+        else:
+            dest = rs
+            rs += one
+            pft[dest] = 0.0
+            pfn[dest] = 0.0
+            touching[dest] = 0
+        pi[dest] = scratch_index[0, src0 + j]
+        pj[dest] = scratch_index[1, src0 + j]
+        ps[dest] = scratch_shift[src0 + j]
+        pcn[dest] = hist[k, 2]
+
+
+@njit
+def restore_history(state, parameters, npairs, scratch_index, scratch_shift):
+    """The new pairs (scratch, in build order) into the state's list with their c_n and history
+    from the slots, touching pairs first.
+
+    The list is a stable partition of the built one: the pairs touching now, then the others,
+    each in build order. The contact test in the force loop then branches predictably:
+    contacts last many steps.
+    """
     touch = np.empty(npairs, dtype=np.bool_)
     hist = np.empty((npairs, 3))
     slots = (state.slot_partner, state.slot_tangential_force, state.slot_normal_force, state.slot_count)
     pf = state.particle_fields
-    parked_range(slots, state.particle_id, pf[R], pf[M], parameters, pair_index, 0, npairs, touch, hist, 0)
-    rest_i = np.empty(npairs, dtype=pair_index.dtype)
-    rest_j = np.empty(npairs, dtype=pair_index.dtype)
-    rest_s = np.empty(npairs, dtype=np.float64)
-    rest_cn = np.empty(npairs, dtype=np.float64)
-    head = 0
-    rest = 0
+    parked_range(slots, state.particle_id, pf[R], pf[M], parameters, scratch_index, 0, npairs, touch, hist, 0)
+    heads = 0
     for k in range(npairs):
-        ka = pi[k]
-        kb = pj[k]
-        shift = ps[k]
-        if touch[k]:
-            pi[head] = ka
-            pj[head] = kb
-            ps[head] = shift
-            pcn[head] = hist[k, 2]
-            pft[head] = hist[k, 0]
-            pfn[head] = hist[k, 1]
-            touching[head] = 1
-            head += 1
-        else:
-            rest_i[rest] = ka
-            rest_j[rest] = kb
-            rest_s[rest] = shift
-            rest_cn[rest] = hist[k, 2]
-            rest += 1
-    for q in range(rest):
-        k = head + q
-        pi[k] = rest_i[q]
-        pj[k] = rest_j[q]
-        ps[k] = rest_s[q]
-        pcn[k] = rest_cn[q]
-        pft[k] = 0.0
-        pfn[k] = 0.0
-        touching[k] = 0
+        heads += touch[k]
+    place_pairs(
+        state.pair_index, state.pair_fields, state.pair_touching, scratch_index, scratch_shift, touch, hist,
+        0, 0, npairs, 0, heads,
+    )  # fmt: skip
 
 
 @njit

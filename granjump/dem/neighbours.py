@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from granjump.dem.layout import PAIR_A, PAIR_B, PAIR_SHIFT, R, X, Z
+from granjump.dem.layout import PAIR_A, PAIR_B, R, X, Z
 from granjump.dem.state import grown_pairs
 from granjump.jit import njit
 
@@ -123,7 +123,12 @@ def bin_particles(pf, n, x0, z0, wx, wz, nx, nz, cell_start, order):
 def _scan_range(
     xs, zs, rs, order, a, xp, zp, rp, lo, hi, shift, length, minimum_image, out_index, out_shift, base, cap, count
 ):
-    """Test a against the cell-ordered entries lo..hi−1; returns the new pair count."""
+    """Test a against the cell-ordered entries lo..hi−1; returns the new pair count.
+
+    Each candidate is written at the next free position and kept by counting it only if it
+    is a pair (no branch on the test: half the candidates are not pairs), so the position
+    after the last pair may hold a candidate that is not one.
+    """
     for b in range(lo, hi):
         dx = xs[b] - xp
         s = shift
@@ -132,12 +137,11 @@ def _scan_range(
         dx += s
         dz = zs[b] - zp
         cut = rp + rs[b]
-        if dx * dx + dz * dz < cut * cut:
-            if count < cap:
-                out_index[PAIR_A, base + count] = order[a]
-                out_index[PAIR_B, base + count] = order[b]
-                out_shift[base + count] = s
-            count += 1
+        if count < cap:
+            out_index[PAIR_A, base + count] = order[a]
+            out_index[PAIR_B, base + count] = order[b]
+            out_shift[base + count] = s
+        count += dx * dx + dz * dz < cut * cut
     return count
 
 
@@ -147,7 +151,8 @@ def scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cel
 
     Works on cell-ordered copies (xs, zs, rs). ``out`` = (index (2, ·), shift (·,)): the pairs
     go to positions base, base + 1, ... while fewer than ``cap`` are found, and counting goes
-    on past that. Away from the grid's x edges the stencil is two contiguous runs of cell
+    on past that (the position after the last pair may hold a candidate that is not one:
+    scan into scratch). Away from the grid's x edges the stencil is two contiguous runs of cell
     order: the rest of cell (cx, cz) with cell (cx + 1, cz), and cells (cx − 1 .. cx + 1, cz + 1).
     """
     out_index, out_shift = out
@@ -226,26 +231,34 @@ def cell_ordered(pf, n, order):
 
 
 @njit
-def build_pairs(state, skin, periodic, xmin, xmax, nx, nz, wrap, cell_start, order):
-    """Half-stencil candidate pairs closer than r_p + r_q + skin.
+def pair_scratch(capacity, index_dtype):
+    """Scratch for :func:`build_pairs`: (index (2, capacity), shift (capacity,))."""
+    return np.empty((2, capacity), dtype=index_dtype), np.empty(capacity)
 
-    Writes the rows (p, q) into ``pair_index`` and the periodic shift into ``pair_fields``;
-    returns (n_pairs, state), the pair arrays reallocated when they were too small.
+
+@njit
+def build_pairs(state, skin, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, scratch):
+    """Half-stencil candidate pairs closer than r_p + r_q + skin, into ``scratch`` (:func:`pair_scratch`).
+
+    Returns (n_pairs, scratch, state): the rows (p, q) in scratch[0], the periodic shift in
+    scratch[1]; scratch and the state's pair arrays are grown (not filled) when too small.
     """
     n = state.particle_fields.shape[1]
     xs, zs, rs = cell_ordered(state.particle_fields, n, order)
     length = xmax - xmin
     minimum_image = periodic and not wrap
     cells = (0, nx * nz)
-    out = (state.pair_index, state.pair_fields[PAIR_SHIFT])
-    cap = state.pair_index.shape[1]
-    npairs = scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, cells, out, 0, cap)
-    if npairs > cap:
+    cap = scratch[1].shape[0]
+    npairs = scan_pairs(
+        xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, cells, scratch, 0, cap
+    )
+    if npairs > state.pair_index.shape[1]:
         state = grown_pairs(state, npairs + npairs // 4)
-        out = (state.pair_index, state.pair_fields[PAIR_SHIFT])
-        cap = state.pair_index.shape[1]
-        scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, cells, out, 0, cap)
-    return npairs, state
+    if npairs > cap:
+        scratch = pair_scratch(state.pair_index.shape[1], state.pair_index.dtype)
+        cap = scratch[1].shape[0]
+        scan_pairs(xs, zs, rs, order, skin, length, minimum_image, wrap, nx, nz, cell_start, cells, scratch, 0, cap)
+    return npairs, scratch, state
 
 
 @njit

@@ -59,10 +59,11 @@ def resort(state, order):
 
 
 @njit
-def rebuild(state, parameters, r_max):
-    """Move history to slots, wrap, bin, maybe re-sort, build the list, restore history.
+def rebuild(state, parameters, r_max, scratch):
+    """Move history to slots, wrap, bin, maybe re-sort, build the list (through ``scratch``,
+    :func:`granjump.dem.neighbours.pair_scratch`), restore history.
 
-    Returns the state (new arrays where the slots or the pair list had to grow).
+    Returns (state, scratch): new arrays where the slots, the pair list or the scratch had to grow.
     """
     periodic = parameters[P_PERIODIC] != 0.0
     xmin = parameters[P_XMIN]
@@ -87,11 +88,13 @@ def rebuild(state, parameters, r_max):
         for k in range(n):
             order[k] = k
         counters[C_SINCE_SORT] = 0
-    npairs, state = build_pairs(state, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order)
-    restore_history(state, parameters, npairs)
+    npairs, scratch, state = build_pairs(
+        state, skin_len, periodic, xmin, xmax, nx, nz, wrap, cell_start, order, scratch
+    )
+    restore_history(state, parameters, npairs, scratch[0], scratch[1])
     counters[C_NPAIRS] = npairs
     pf[XREF, :n] = pf[X, :n]
     pf[ZREF, :n] = pf[Z, :n]
     counters[C_REBUILDS] += 1
     counters[C_REBUILD] = 0
-    return state
+    return state, scratch

@@ -29,6 +29,7 @@ from granjump.dem.layout import (
     S_CODE,
     R,
 )
+from granjump.dem.neighbours import pair_scratch
 from granjump.dem.rebuild import rebuild
 from granjump.dem.wall_lists import WALL_LIST_VALID, wall_lists
 from granjump.jit import njit
@@ -65,6 +66,7 @@ def advance(state, parameters, n_steps, status, status_f):
     moved_at_lists = 0.0
     wall_step = fastest_wall(state.walls) * parameters[P_DT]  # the farthest any wall goes in a step
     wall_travel = 0.0  # since the lists were made
+    scratch = pair_scratch(state.pair_index.shape[1], state.pair_index.dtype)  # the rebuilds' candidates
     for _ in range(n_steps):
         step = counters[C_STEP] + 1
         spread2, moved2, bad = kick_drift(state.particle_fields, parameters)
@@ -76,7 +78,7 @@ def advance(state, parameters, n_steps, status, status_f):
             break
         counters[C_SINCE_SORT] += 1
         if counters[C_REBUILD] != 0 or spread2 > half_skin2 or half_skin2 == 0.0:
-            state = rebuild(state, parameters, r_max)
+            state, scratch = rebuild(state, parameters, r_max, scratch)
             wall_lists_made = False
             moved2 = 0.0  # the rebuild took the positions as the new reference
         moved = math.sqrt(moved2)

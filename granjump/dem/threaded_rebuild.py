@@ -17,7 +17,7 @@ import numpy as np
 from numba import prange
 
 from granjump.dem.blocks import block
-from granjump.dem.history import parked_range
+from granjump.dem.history import parked_range, place_pairs
 from granjump.dem.incidence import build_incidence
 from granjump.dem.layout import (
     C_NPAIRS,
@@ -32,10 +32,8 @@ from granjump.dem.layout import (
     P_XMIN,
     PAIR_A,
     PAIR_B,
-    PAIR_DASHPOT,
     PAIR_FN,
     PAIR_FT,
-    PAIR_SHIFT,
     XREF,
     ZREF,
     M,
@@ -301,39 +299,14 @@ def restore_history_threaded(state, parameters, counts, base, scratch_index, scr
         rest_at[blk] = rest
         h += heads[blk]
         rest += counts[blk] - heads[blk]
-    pi = state.pair_index[PAIR_A]
-    pj = state.pair_index[PAIR_B]
-    ps = state.pair_fields[PAIR_SHIFT]
-    pcn = state.pair_fields[PAIR_DASHPOT]
-    pft = state.pair_fields[PAIR_FT]
-    pfn = state.pair_fields[PAIR_FN]
-    touching = state.pair_touching
-    one = np.uint64(1)
+    pair_index = state.pair_index
+    pair_fields = state.pair_fields
+    pair_touching = state.pair_touching
     for blk in prange(n_blk):
-        # (unsigned positions: no negative-index wrap-around on the dozen arrays of this loop)
-        hd = np.uint64(head_at[blk])
-        rs = np.uint64(rest_at[blk])
-        src0 = np.uint64(base[blk])
-        k0 = np.uint64(offset[blk])
-        for j in range(np.uint64(counts[blk])):
-            src = src0 + j
-            k = k0 + j
-            if touch[k]:
-                dest = hd
-                hd += one
-                pft[dest] = hist[k, 0]
-                pfn[dest] = hist[k, 1]
-                touching[dest] = 1
-            else:
-                dest = rs
-                rs += one
-                pft[dest] = 0.0
-                pfn[dest] = 0.0
-                touching[dest] = 0
-            pi[dest] = scratch_index[0, src]
-            pj[dest] = scratch_index[1, src]
-            ps[dest] = scratch_shift[src]
-            pcn[dest] = hist[k, 2]
+        place_pairs(
+            pair_index, pair_fields, pair_touching, scratch_index, scratch_shift, touch, hist,
+            base[blk], offset[blk], counts[blk], head_at[blk], rest_at[blk],
+        )  # fmt: skip
     return npairs, state
 
 
