@@ -139,18 +139,13 @@ def place_pairs(pair_index, pair_fields, touching, scratch_index, scratch_shift,
     k_0 = np.uint64(k0)
     for j in range(np.uint64(n)):
         k = k_0 + j
-        if touch[k]:
-            dest = hd
-            hd += one
-            pft[dest] = hist[k, 0]
-            pfn[dest] = hist[k, 1]
-            touching[dest] = 1
-        else:
-            dest = rs
-            rs += one
-            pft[dest] = 0.0
-            pfn[dest] = 0.0
-            touching[dest] = 0
+        t = np.uint64(touch[k])  # (no branch: touching and not alternate at random in build order)
+        dest = rs + (hd - rs) * t
+        hd += t
+        rs += one - t
+        pft[dest] = hist[k, 0]  # (0.0 for a pair that does not touch)
+        pfn[dest] = hist[k, 1]
+        touching[dest] = touch[k]
         pi[dest] = scratch_index[0, src0 + j]
         pj[dest] = scratch_index[1, src0 + j]
         ps[dest] = scratch_shift[src0 + j]
