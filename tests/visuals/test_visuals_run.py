@@ -1,5 +1,6 @@
 """Frames in a real run: layout, ids that follow grains, both attempts, and a killed run resumed bit-identical."""
 
+import shutil
 import signal
 import subprocess
 import sys
@@ -81,7 +82,14 @@ def test_a_run_killed_while_measuring_resumes_with_the_same_frames(framed_run, t
     for line in proc.stderr:
         log.append(line)
         if ckpt.exists() and side.exists() and ckpt.stat().st_mtime >= side.stat().st_mtime:
-            kept = kept_frame_count(side)
+            # a copy is read, not the side file: HDF5 locks a file open for reading, and the run
+            # appending to it then would fail (a torn copy reads as 0 frames: the next line retries)
+            peek = tmp_path / "peek.frames"
+            try:
+                shutil.copyfile(side, peek)
+            except OSError:
+                continue
+            kept = kept_frame_count(peek)
             if kept >= 5:
                 proc.send_signal(signal.SIGKILL)
                 break
