@@ -10,7 +10,8 @@ import math
 
 import numpy as np
 
-from granjump.dem import ContactLaw, EngineOptions, Simulation, Wall
+import granjump.dem.threads as engine_threads
+from granjump.dem import ContactLaw, EngineOptions, Simulation, Wall, max_threads, set_threads
 from granjump.dem.simulation import INITIAL_PAIRS_PER_GRAIN, INITIAL_SLOTS
 
 R_BIG, R_SMALL, DELTA = 0.05, 0.01, 2.0e-4
@@ -31,7 +32,7 @@ def law():
     )
 
 
-def test_history_through_grown_slots():
+def ring_scene():
     angles = 2.0 * math.pi * np.arange(RING) / RING
     ring = (R_BIG + R_SMALL - DELTA) * np.column_stack((np.cos(angles), np.sin(angles)))
     xz = np.vstack(([0.0, 0.0], ring))
@@ -48,6 +49,11 @@ def test_history_through_grown_slots():
         blocked=blocked,
         options=EngineOptions(skin=0.0, resort_interval=1),
     )
+    return sim, dt
+
+
+def test_history_through_grown_slots():
+    sim, dt = ring_scene()
     sim.run(STEPS)
     assert sim.rebuild_count == STEPS
     c = sim.contacts()
@@ -58,6 +64,24 @@ def test_history_through_grown_slots():
     np.testing.assert_allclose(c.normal_force, fn, rtol=1e-9)
     np.testing.assert_allclose(c.tangential_force, expected, rtol=1e-9)
     assert sim._state.slot_partner.shape[1] > INITIAL_SLOTS
+
+
+def test_the_threaded_kernel_grows_the_slots_as_the_serial_one(monkeypatch):
+    """The threaded park (by blocks of pairs) finds the slots too few, grows them, parks again."""
+    serial, _ = ring_scene()
+    serial.run(STEPS)
+    monkeypatch.setattr(engine_threads, "THREADED_FROM", 1)  # the threaded kernel, on 2 threads where there are
+    threaded, _ = ring_scene()
+    set_threads(min(2, max_threads()))
+    try:
+        threaded.run(STEPS)
+    finally:
+        set_threads(1)
+    a, b = serial.get_state(), threaded.get_state()
+    assert threaded._state.slot_partner.shape[1] > INITIAL_SLOTS
+    for key, value in a.items():
+        if isinstance(value, np.ndarray):
+            assert value.tobytes() == b[key].tobytes(), key
 
 
 def test_pair_list_grows_with_a_thick_skin():
