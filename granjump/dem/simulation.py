@@ -408,6 +408,8 @@ class Simulation:
     def overlap_stats(self, above: float = math.inf) -> tuple[float, float, int]:
         """(largest δ / r_min over the steps of the last run, 99th percentile of δ / r_min now,
         the contacts now with δ / r_min > ``above``); δ / r for a wall contact."""
+        if not float(above) >= 0.0:
+            raise InputError(f"above = {above} must be a fraction >= 0 of the smaller radius (inf: count none)")
         p99, count = overlap_summary(self._state, self._par, _PERCENTILE, float(above))
         return float(self._worst), float(p99), int(count)
 

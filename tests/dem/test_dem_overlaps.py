@@ -7,6 +7,7 @@ import pytest
 
 from granjump.dem import ContactLaw, Simulation, Wall
 from granjump.dem.readout import percentile
+from granjump.errors import InputError
 
 
 @pytest.mark.parametrize("q", [0.0, 37.5, 50.0, 99.0, 100.0])
@@ -14,7 +15,7 @@ def test_percentile_is_numpys_bit_for_bit(q):
     rng = np.random.default_rng(3)
     for n in [*range(1, 40), 101, 1000, 4391]:
         for values in (rng.random(n), rng.integers(0, 4, n) * 0.1, np.full(n, 0.25), rng.lognormal(-3.0, 1.0, n)):
-            assert percentile(values.copy(), q) == np.percentile(values, q), (n, q)
+            assert percentile(values, q) == np.percentile(values, q), (n, q)
 
 
 def test_overlap_stats_summarise_the_contacts_table():
@@ -47,4 +48,7 @@ def test_overlap_stats_summarise_the_contacts_table():
     empty = Simulation([[0.0, 1.0]], [0.02], law, gravity=(0.0, 0.0))
     empty.run(10)
     assert empty.overlap_stats(above=0.0) == (0.0, 0.0, 0)
-    assert math.isinf(Simulation.overlap_stats.__defaults__[0])
+    with pytest.raises(InputError, match=r"above = nan must be a fraction >= 0"):
+        sim.overlap_stats(above=math.nan)
+    with pytest.raises(InputError, match=r"above = -0.1 must be a fraction >= 0"):
+        sim.overlap_stats(above=-0.1)
