@@ -92,9 +92,28 @@ def _ungather(gathered, slots):
                 gathered[q, c] = -0.0
 
 
+@njit
+def thread_order_room(n_pairs):
+    """Room for ``n_pairs`` pairs in the threads' order: (index, fields, touching, slots, edge), uninitialised.
+
+    A call's rebuilds reuse it (:func:`to_thread_order`): arrays of megabytes allocated at
+    every rebuild are fresh pages, and two threads faulting them in cost more than the copy.
+    """
+    return (
+        np.empty((n_pairs, 2), dtype=np.uint32),
+        np.empty((n_pairs, PAIR_FIELDS)),
+        np.empty(n_pairs, dtype=np.int8),
+        np.empty((n_pairs, 2), dtype=np.int32),
+        np.empty(n_pairs, dtype=np.int8),
+    )
+
+
 @njit(parallel=True)
-def to_thread_order(state, owned, slot, n_blocks):
-    """The pair list in the threads' order (region after region): (index, fields, touching, slots, edge).
+def to_thread_order(state, owned, slot, n_blocks, room):
+    """The pair list in the threads' order (region after region): ((index, fields, touching, slots, edge), room).
+
+    The five are the first rows of ``room`` (:func:`thread_order_room`), a larger room where
+    it was too small.
 
     The pair phase walks its region's pairs contiguously there (a walk through an index
     array would cost a third more), a pair's rows (a, b as unsigned, no negative-index
@@ -105,11 +124,13 @@ def to_thread_order(state, owned, slot, n_blocks):
     """
     _owned_start, owned_pairs = owned
     n_work = owned_pairs.shape[0]
-    index = np.empty((n_work, 2), dtype=np.uint32)
-    fields = np.empty((n_work, PAIR_FIELDS))
-    touching = np.empty(n_work, dtype=np.int8)
-    slots = np.empty((n_work, 2), dtype=np.int32)
-    edge = np.empty(n_work, dtype=np.int8)
+    if room[0].shape[0] < n_work:
+        room = thread_order_room(n_work + n_work // 4)
+    index = room[0][:n_work]
+    fields = room[1][:n_work]
+    touching = room[2][:n_work]
+    slots = room[3][:n_work]
+    edge = room[4][:n_work]
     # (the state's arrays taken out first: a named tuple must not enter a prange loop in numba 0.68)
     pair_index = state.pair_index
     pair_fields = state.pair_fields
@@ -126,7 +147,7 @@ def to_thread_order(state, owned, slot, n_blocks):
             slots[i, 0] = slot[2 * k]
             slots[i, 1] = slot[2 * k + 1]
             edge[i] = (1 if slot[2 * k] >= 0 else 0) + (2 if slot[2 * k + 1] >= 0 else 0)
-    return index, fields, touching, slots, edge
+    return (index, fields, touching, slots, edge), room
 
 
 @njit(parallel=True)

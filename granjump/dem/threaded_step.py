@@ -38,7 +38,14 @@ from granjump.dem.layout import (
     Z,
 )
 from granjump.dem.regions import EDGE, homes, region_runs, thread_pairs, x_regions
-from granjump.dem.threaded_forces import GATHER_FIELDS, from_thread_order, grain_phase, pair_phase, to_thread_order
+from granjump.dem.threaded_forces import (
+    GATHER_FIELDS,
+    from_thread_order,
+    grain_phase,
+    pair_phase,
+    thread_order_room,
+    to_thread_order,
+)
 from granjump.dem.threaded_rebuild import rebuild_threaded
 from granjump.dem.wall_lists import WALL_LIST_VALID, near_wall
 from granjump.jit import njit
@@ -177,7 +184,8 @@ def advance_threaded(state, parameters, n_steps, status, status_f, n_blocks):
     wall_travel = 0.0
     start, entries = build_incidence(state.pair_index, counters[C_NPAIRS], n, n_blocks)
     owned, home, slot, n_slots, runs = share_pairs(state, counters[C_NPAIRS], start, entries, n_blocks)
-    work = to_thread_order(state, owned, slot, n_blocks)
+    room = thread_order_room(counters[C_NPAIRS] + counters[C_NPAIRS] // 4)
+    work, room = to_thread_order(state, owned, slot, n_blocks, room)
     gathered = np.full((n_slots, GATHER_FIELDS), -0.0)
     added = np.zeros(counters[C_NPAIRS], dtype=np.int8)
     for _ in range(n_steps):
@@ -194,7 +202,7 @@ def advance_threaded(state, parameters, n_steps, status, status_f, n_blocks):
             from_thread_order(state, owned, work, n_blocks)
             state, start, entries = rebuild_threaded(state, parameters, r_max, start, entries, n_blocks)
             owned, home, slot, n_slots, runs = share_pairs(state, counters[C_NPAIRS], start, entries, n_blocks)
-            work = to_thread_order(state, owned, slot, n_blocks)
+            work, room = to_thread_order(state, owned, slot, n_blocks, room)
             gathered = np.full((n_slots, GATHER_FIELDS), -0.0)
             added = np.zeros(counters[C_NPAIRS], dtype=np.int8)
             wall_lists_made = False
