@@ -8,6 +8,10 @@ k_n = 2e4 N/m, k_s = 0.3 k_n, e = 0.5, μ = 0.5, μ_b = 0.25 on a flat bed, ζ =
 dt = 3e-4 s, periodic along x over N/20 · a. 2000 untimed steps (compilation included), then
 the timed steps in one ``run`` call. The last line printed is one JSON object, with the thread
 count (results do not depend on it, only the time does).
+
+``--scaling`` measures the curve instead: one scene, ``--rounds`` rounds of ``--steps`` steps at
+1, 2, 4, … threads up to ``--threads`` (default: all the process may use), each round beside
+two reference loops of the machine's own (:mod:`granjump.dem.scaling`).
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ import time
 import numba
 import numpy as np
 
-from granjump.dem import ContactLaw, EngineOptions, Simulation, Wall, get_threads, set_threads
+from granjump.dem import ContactLaw, EngineOptions, Simulation, Wall, get_threads, max_threads, set_threads
+from granjump.dem.scaling import measure_scaling, scaling_table, thread_counts
 from granjump.errors import InputError
 
 DIAMETER = 0.04
@@ -92,6 +97,16 @@ def _cpu_name() -> str:
     return platform.processor() or "unknown"
 
 
+def _machine() -> dict:
+    return {
+        "threading_layer": numba.threading_layer() if get_threads() > 1 else "none (serial kernel)",
+        "cpu": _cpu_name(),
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "numba": numba.__version__,
+    }
+
+
 def bench(n_particles: int, steps: int, settle: int, skin: float, threads: int = 1) -> dict:
     """Settle, then time ``steps`` steps on ``threads`` threads; returns the figures as a dict."""
     set_threads(threads)
@@ -117,12 +132,21 @@ def bench(n_particles: int, steps: int, settle: int, skin: float, threads: int =
         "options": options.as_dict(),
         "mean_vx": float(sim.velocities[:, 0].mean()),
         "threads": get_threads(),
-        "threading_layer": numba.threading_layer() if get_threads() > 1 else "none (serial kernel)",
-        "cpu": _cpu_name(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numba": numba.__version__,
+        **_machine(),
     }
+
+
+def scaling(n_particles: int, steps: int, settle: int, skin: float, rounds: int, largest: int) -> dict:
+    """Settle on one thread, then the thread scaling (:func:`granjump.dem.scaling.measure_scaling`)."""
+    counts = thread_counts(largest)
+    set_threads(largest)  # (checks the largest count before the scene is built)
+    set_threads(1)
+    options = EngineOptions(skin=skin)
+    sim = chute_scene(n_particles, options=options)
+    sim.run(settle)
+    result = measure_scaling(sim, steps, rounds, counts)
+    set_threads(largest)
+    return {**result, "settle_steps": settle, "skin_over_d": skin, "options": options.as_dict(), **_machine()}
 
 
 def main(argv: list[str]) -> int:
@@ -131,9 +155,19 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--steps", type=int, default=5000, help="timed steps (default 5000)")
     parser.add_argument("--settle", type=int, default=2000, help="untimed steps first (default 2000)")
     parser.add_argument("--skin", type=float, default=EngineOptions().skin, help="Verlet skin / d; 0 bins every step")
-    parser.add_argument("--threads", type=int, default=1, help="engine threads (default 1; at most NUMBA_NUM_THREADS)")
+    parser.add_argument(
+        "--threads", type=int, help="engine threads (default 1; with --scaling the most, default NUMBA_NUM_THREADS)"
+    )
+    parser.add_argument("--scaling", action="store_true", help="the curve over 1, 2, 4, … threads, in rounds")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of --steps at each thread count (default 5)")
     args = parser.parse_args(argv)
     if args.steps < 1 or args.settle < 0:
         raise InputError(f"--steps = {args.steps} must be >= 1 and --settle = {args.settle} >= 0")
-    print(json.dumps(bench(args.particles, args.steps, args.settle, args.skin, args.threads)))
+    if args.scaling:
+        largest = max_threads() if args.threads is None else args.threads
+        result = scaling(args.particles, args.steps, args.settle, args.skin, args.rounds, largest)
+        print(scaling_table(result))
+    else:
+        result = bench(args.particles, args.steps, args.settle, args.skin, 1 if args.threads is None else args.threads)
+    print(json.dumps(result))
     return 0
