@@ -1,8 +1,9 @@
 """The neighbour rebuild on several threads, with the serial rebuild's result exactly.
 
 The same steps as :func:`granjump.dem.rebuild.rebuild`: each touching pair's history parked
-in its owner's slots (by grain, through the incidence table, so in increasing pair index as
-the serial loop does), x wrapped, the grains binned (serial: one counting sort), a re-sort now
+in its owner's slots (by region: each thread its home grains' pairs in its own order, then
+the edge grains through the incidence table; in increasing pair index, as the serial loop
+does), x wrapped, the grains binned (serial: one counting sort), a re-sort now
 and then, the half-stencil scan (by blocks of cells, balanced by grain count; the blocks'
 pairs follow each other in cell order), each new pair's history taken back, and the stable
 partition touching-first (per block counts, then a scatter). The new incidence table is
@@ -42,6 +43,7 @@ from granjump.dem.layout import (
     Z,
 )
 from granjump.dem.neighbours import bin_particles, cell_ordered, grid_over, scan_pairs
+from granjump.dem.regions import EDGE
 from granjump.dem.state import grown_pairs, grown_slots
 from granjump.jit import njit
 
@@ -51,11 +53,17 @@ _PAIRS_SPARE = 2.0
 
 
 @njit(parallel=True)
-def _park_by_grain(state, start, entries, n_blocks):
-    """Each grain's touching pairs with a larger-id partner into its slots, in increasing pair index.
+def _park_by_region(state, work, owned_start, home, start, entries, n_blocks):
+    """Each touching pair's history into its smaller-id grain's slots, in increasing pair index.
 
-    Sets the slot counts; writes only the slots that exist and returns the most any grain needs.
+    A grain with a home (:mod:`granjump.dem.regions`) has all its pairs in its region, where
+    they are in increasing index: the region's thread parks them from the threads' order
+    (``work``, the history of the last step). The edge grains' pairs, in several regions, go
+    after, grain by grain through the incidence table (from the state's list, which holds the
+    same history). Sets the slot counts; writes only the slots that exist and returns the
+    most any grain needs.
     """
+    index, fields, work_touching, _slots, _edge = work
     pid = state.particle_id
     n = pid.shape[0]
     pi = state.pair_index[PAIR_A]
@@ -68,11 +76,37 @@ def _park_by_grain(state, start, entries, n_blocks):
     pft = state.pair_fields[PAIR_FT]
     pfn = state.pair_fields[PAIR_FN]
     width = partner.shape[1]
-    block_most = np.zeros(n_blocks, dtype=np.int64)
+    for blk in prange(n_blocks):
+        first, end = block(n, n_blocks, blk)
+        for p in range(first, end):
+            count[p] = 0
+    n_regions = owned_start.shape[0] - 1
+    most_of = np.zeros(n_regions + n_blocks, dtype=np.int64)
+    for t in prange(n_regions):
+        most_t = 0
+        for i in range(owned_start[t], owned_start[t + 1]):
+            if work_touching[i] == 0:
+                continue
+            a = index[i, 0]
+            b = index[i, 1]
+            if pid[b] < pid[a]:
+                a, b = b, a
+            if home[a] == EDGE:
+                continue
+            c = count[a]
+            if c < width:
+                partner[a, c] = pid[b]
+                slot_ft[a, c] = fields[i, PAIR_FT]
+                slot_fn[a, c] = fields[i, PAIR_FN]
+            count[a] = c + 1
+            most_t = max(most_t, c + 1)
+        most_of[t] = most_t
     for blk in prange(n_blocks):
         first, end = block(n, n_blocks, blk)
         most_blk = 0
         for p in range(first, end):
+            if home[p] != EDGE:
+                continue
             c = 0
             key = pid[p]
             for q in range(start[p], start[p + 1]):
@@ -89,21 +123,18 @@ def _park_by_grain(state, start, entries, n_blocks):
                     c += 1
             count[p] = c
             most_blk = max(most_blk, c)
-        block_most[blk] = most_blk
-    most = 0
-    for blk in range(n_blocks):
-        most = max(most, block_most[blk])
-    return most
+        most_of[n_regions + blk] = most_blk
+    return most_of.max()
 
 
 @njit
-def history_to_slots_threaded(state, start, entries, n_blocks):
-    """:func:`granjump.dem.history.history_to_slots`, each grain filling its own slots (one pass,
-    a second one only when some grain needed more slots than there were)."""
-    most = _park_by_grain(state, start, entries, n_blocks)
+def history_to_slots_threaded(state, work, owned_start, home, start, entries, n_blocks):
+    """:func:`granjump.dem.history.history_to_slots` by regions (one pass, a second one only when
+    some grain needed more slots than there were)."""
+    most = _park_by_region(state, work, owned_start, home, start, entries, n_blocks)
     if most > state.slot_partner.shape[1]:
         state = grown_slots(state, max(most, 2 * state.slot_partner.shape[1]))
-        _park_by_grain(state, start, entries, n_blocks)
+        _park_by_region(state, work, owned_start, home, start, entries, n_blocks)
     return state
 
 
@@ -321,14 +352,19 @@ def _set_reference(pf, n_blocks):
 
 
 @njit
-def rebuild_threaded(state, parameters, r_max, start, entries, n_blocks):
-    """:func:`granjump.dem.rebuild.rebuild` on several threads; returns (state, start, entries) of the new list."""
+def rebuild_threaded(state, parameters, r_max, start, entries, share, n_blocks):
+    """:func:`granjump.dem.rebuild.rebuild` on several threads; returns (state, start, entries) of the new list.
+
+    ``share`` = (work, region starts, home) of the list being replaced: the pairs in the
+    threads' order (their history written back to the state's list too) and each grain's home.
+    """
     periodic = parameters[P_PERIODIC] != 0.0
     xmin = parameters[P_XMIN]
     xmax = parameters[P_XMAX]
     skin_len = parameters[P_SKIN]
     counters = state.counters
-    state = history_to_slots_threaded(state, start, entries, n_blocks)
+    work, owned_start, home = share
+    state = history_to_slots_threaded(state, work, owned_start, home, start, entries, n_blocks)
     pf = state.particle_fields
     n = pf.shape[1]
     xlo, xhi, zlo, zhi = _wrap_and_bounds(pf, periodic, xmin, xmax, n_blocks)

@@ -200,7 +200,8 @@ def advance_threaded(state, parameters, n_steps, status, status_f, n_blocks):
         counters[C_SINCE_SORT] += 1
         if counters[C_REBUILD] != 0 or spread2 > half_skin2 or half_skin2 == 0.0:
             from_thread_order(state, owned, work, n_blocks)
-            state, start, entries = rebuild_threaded(state, parameters, r_max, start, entries, n_blocks)
+            share = (work, owned[0], home)
+            state, start, entries = rebuild_threaded(state, parameters, r_max, start, entries, share, n_blocks)
             owned, home, slot, n_slots, runs = share_pairs(state, counters[C_NPAIRS], start, entries, n_blocks)
             work, room = to_thread_order(state, owned, slot, n_blocks, room)
             gathered = np.full((n_slots, GATHER_FIELDS), -0.0)

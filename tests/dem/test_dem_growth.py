@@ -67,7 +67,7 @@ def test_history_through_grown_slots():
 
 
 def test_the_threaded_kernel_grows_the_slots_as_the_serial_one(monkeypatch):
-    """The threaded park (grain by grain) finds the slots too few, grows them, parks again."""
+    """The threaded park (by region; edge grains by the incidence table) runs out of slots, grows them, parks again."""
     serial, _ = ring_scene()
     serial.run(STEPS)
     monkeypatch.setattr(engine_threads, "THREADED_FROM", 1)  # the threaded kernel, on 2 threads where there are
