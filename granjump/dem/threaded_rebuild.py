@@ -4,7 +4,7 @@ The same steps as :func:`granjump.dem.rebuild.rebuild`: each touching pair's his
 in its owner's slots (by region: each thread its home grains' pairs in its own order, then
 the edge grains through the incidence table; in increasing pair index, as the serial loop
 does), x wrapped, the grains binned (serial: one counting sort), a re-sort now
-and then, the half-stencil scan (by blocks of cells, balanced by grain count; the blocks'
+and then, the half-stencil scan (by blocks of cells, balanced by their candidates; the blocks'
 pairs follow each other in cell order), each new pair's history taken back, and the stable
 partition touching-first (per block counts, then a scatter). The new incidence table is
 returned with the state.
@@ -221,15 +221,35 @@ def _wrap_and_bounds(pf, periodic, xmin, xmax, n_blocks):
     return xlo, xhi, zlo, zhi
 
 
-@njit
-def _cell_blocks(cell_start, n_cells, n, n_blocks):
-    """Cell ranges (n_blocks + 1,) splitting the grains into blocks of nearly equal count."""
+@njit(parallel=True)
+def _cell_blocks(cell_start, nx, nz, n_blocks):
+    """Cell ranges (n_blocks + 1,) splitting the scan into blocks of nearly equal work.
+
+    A cell's work is its grains' candidates: each grain meets the later grains of its cell and
+    those of the next cell along x and of the three cells above (the interior stencil of
+    :func:`granjump.dem.neighbours.scan_pairs`), plus one for the grain itself. A dense bed
+    under a loose surface has many more candidates per grain than the surface.
+    """
+    n_cells = nx * nz
+    work = np.empty(n_cells + 1)
+    work[0] = 0.0
+    for blk in prange(n_blocks):
+        first, end = block(n_cells, n_blocks, blk)
+        for c in range(first, end):
+            here = cell_start[c + 1] - cell_start[c]
+            beside = cell_start[min(c + 2, n_cells)] - cell_start[c + 1]
+            above = 0
+            if c + nx < n_cells:
+                above = cell_start[min(c + nx + 2, n_cells)] - cell_start[max(c + nx - 1, 0)]
+            work[c + 1] = here * (1.0 + 0.5 * (here - 1) + beside + above)
+    for c in range(n_cells):
+        work[c + 1] += work[c]
     bounds = np.empty(n_blocks + 1, dtype=np.int64)
     bounds[0] = 0
     c = 0
     for blk in range(1, n_blocks):
-        target = blk * n // n_blocks
-        while c < n_cells and cell_start[c] < target:
+        target = blk * work[n_cells] / n_blocks
+        while c < n_cells and work[c] < target:
             c += 1
         bounds[blk] = c
     bounds[n_blocks] = n_cells
@@ -256,7 +276,7 @@ def build_pairs_threaded(state, skin, periodic, xmin, xmax, nx, nz, wrap, cell_s
     xs, zs, rs = cell_ordered(pf, n, order)
     length = xmax - xmin
     minimum_image = periodic and not wrap
-    cells = _cell_blocks(cell_start, nx * nz, n, n_blocks)
+    cells = _cell_blocks(cell_start, nx, nz, n_blocks)
     per_grain = _PAIRS_GUESS * state.counters[C_NPAIRS] / max(n, 1) + _PAIRS_SPARE
     cap = np.empty(n_blocks, dtype=np.int64)
     for blk in range(n_blocks):
