@@ -82,13 +82,28 @@ def x_regions(particle_fields, start, n_regions, n_blocks):
 
 @njit(parallel=True)
 def thread_pairs(pair_index, npairs, region, n_regions, n_blocks):
-    """(start (n_regions + 1,), pairs (npairs,) int32): each region's pairs in increasing index."""
+    """(start (n_regions + 1,), pairs (npairs,) int32): each region's pairs in increasing index.
+
+    The list runs along x within each row of cells, so consecutive pairs mostly share a
+    region: counts and write positions are kept in a register along each run of one region
+    (a count in memory, incremented pair after pair, would chain every pair to the last).
+    """
     pi = pair_index[PAIR_A]
     counts = np.zeros((n_blocks, n_regions), dtype=np.int64)
     for blk in prange(n_blocks):
         first, end = block(npairs, n_blocks, blk)
+        if first == end:
+            continue
+        cur = region[pi[first]]
+        run = 0
         for k in range(first, end):
-            counts[blk, region[pi[k]]] += 1
+            t = region[pi[k]]
+            if t != cur:
+                counts[blk, cur] += run
+                cur = t
+                run = 0
+            run += 1
+        counts[blk, cur] += run
     start = np.zeros(n_regions + 1, dtype=np.int64)
     offset = np.empty((n_blocks, n_regions), dtype=np.int64)
     for t in range(n_regions):
@@ -104,10 +119,19 @@ def thread_pairs(pair_index, npairs, region, n_regions, n_blocks):
     pairs = np.empty(npairs, dtype=np.int32)
     for blk in prange(n_blocks):
         first, end = block(npairs, n_blocks, blk)
+        if first == end:
+            continue
+        cur = region[pi[first]]
+        at = offset[blk, cur]
         for k in range(first, end):
             t = region[pi[k]]
-            pairs[offset[blk, t]] = k
-            offset[blk, t] += 1
+            if t != cur:
+                offset[blk, cur] = at
+                cur = t
+                at = offset[blk, cur]
+            pairs[at] = k
+            at += 1
+        offset[blk, cur] = at
     return start, pairs
 
 
