@@ -38,6 +38,7 @@ KERNEL_SOURCES = {
         "layout.py",
         "neighbours.py",
         "readout.py",
+        "reference_loops.py",
         "regions.py",
         "rebuild.py",
         "state.py",

@@ -3,11 +3,10 @@
 A shared or virtual machine drifts by tens of per cent from one minute to the next, so one
 timing per thread count says little. Each round times, for every thread count T in turn, a
 block of engine steps on one scene (the result does not depend on T) and two reference loops
-with the same work per thread:
+with the same work per thread (:mod:`granjump.dem.reference_loops`):
 
-- ``compute``: the contact law (:func:`granjump.dem.contact_law.pair_force`) on a few
-  thousand synthetic contacts per thread, held in the core's cache: what T threads give
-  to arithmetic alone;
+- ``compute``: the contact law on a few thousand synthetic contacts per thread, held in the
+  core's cache: what T threads give to arithmetic alone;
 - ``bandwidth``: a triad over three arrays of 32 MB per thread, well past a core's cache:
   what T threads give to a loop that streams memory, as the kick-drift and the rebuild's
   copies do.
@@ -20,16 +19,13 @@ cores are its own gives T to the compute loop.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
-from numba import prange
 
-from granjump.dem.contact_law import pair_force
+from granjump.dem.reference_loops import bandwidth_loop, compute_loop
 from granjump.dem.threads import get_threads, max_threads, set_threads
 from granjump.errors import InputError
-from granjump.jit import njit
 
 #: synthetic contacts per thread in the compute loop (three float64 arrays: in a core's cache)
 COMPUTE_CONTACTS = 4096
@@ -37,39 +33,6 @@ COMPUTE_CONTACTS = 4096
 BANDWIDTH_LENGTH = 1 << 22
 #: what each reference loop's block of work lasts on one thread (s), set once by calibration
 REFERENCE_SECONDS = 0.15
-
-
-@njit
-def _contact_block(dx, dz, ft, repeats):
-    total = 0.0
-    for _ in range(repeats):
-        for k in range(dx.shape[0]):
-            d = math.sqrt(dx[k] * dx[k] + dz[k] * dz[k])
-            fn, f, fxa, fza, la, lb = pair_force(
-                dx[k], dz[k], d, 0.04 - d, 0.02, 0.021, 0.1, -0.2, 1.0, -1.0, ft[k], 2.0e4, 3.0, 6.0e3, 0.5, 3.0e-4
-            )
-            ft[k] = f
-            total += fn + fxa + fza + la - lb
-    return total
-
-
-@njit(parallel=True)
-def compute_loop(contacts, repeats):
-    """Each thread its own block ``contacts[t]`` = (dx, dz, F_t) through the contact law; the blocks' sums."""
-    n_threads = contacts.shape[0]
-    sums = np.zeros(n_threads)
-    for t in prange(n_threads):
-        sums[t] = _contact_block(contacts[t, 0], contacts[t, 1], contacts[t, 2], repeats)
-    return sums
-
-
-@njit(parallel=True)
-def bandwidth_loop(a, b, c, repeats):
-    """Each thread its own rows: a[t] = b[t] + 1.5 c[t], ``repeats`` times."""
-    for t in prange(a.shape[0]):
-        for _ in range(repeats):
-            for i in range(a.shape[1]):
-                a[t, i] = b[t, i] + 1.5 * c[t, i]
 
 
 def thread_counts(largest: int) -> list[int]:

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from granjump.dem import bench, get_threads, max_threads, scaling, set_threads
-from granjump.dem.scaling import _contact_block, bandwidth_loop, compute_loop, measure_scaling, thread_counts
+from granjump.dem.reference_loops import _contact_block, bandwidth_loop, compute_loop
+from granjump.dem.scaling import measure_scaling, thread_counts
 from granjump.errors import InputError
 
 
