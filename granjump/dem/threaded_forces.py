@@ -96,8 +96,8 @@ def _ungather(gathered, slots):
 def thread_order_room(n_pairs):
     """Room for ``n_pairs`` pairs in the threads' order: (index, fields, touching, slots, edge), uninitialised.
 
-    A call's rebuilds reuse it (:func:`to_thread_order`): arrays of megabytes allocated at
-    every rebuild are fresh pages, and two threads faulting them in cost more than the copy.
+    A call's rebuilds reuse it (:func:`to_thread_order`): megabytes allocated at every
+    rebuild would be fresh pages for the kernel to fault in at every rebuild.
     """
     return (
         np.empty((n_pairs, 2), dtype=np.uint32),
