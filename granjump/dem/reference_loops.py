@@ -21,6 +21,18 @@ RADII = (0.02, 0.021)
 RELATIVE_VELOCITY = (0.1, -0.2)
 SPINS = (1.0, -1.0)
 KN, CN, KS, MU, DT = 2.0e4, 3.0, 6.0e3, 0.5, 3.0e-4
+#: each component of a synthetic contact's (dx, dz), as a fraction of 2 r_a: centre distances
+#: 0.71–1.06 of 2 r_a, most of the contacts overlapping
+SEPARATION = (0.5, 0.75)
+
+
+def synthetic_contacts(n_threads, n_contacts, seed):
+    """(n_threads, 3, n_contacts): the same block of (dx, dz, F_t = 0) for every thread."""
+    rng = np.random.default_rng(seed)
+    contacts = np.zeros((n_threads, 3, n_contacts))
+    lo, hi = SEPARATION
+    contacts[:, :2] = rng.uniform(2.0 * RADII[0] * lo, 2.0 * RADII[0] * hi, (2, n_contacts))
+    return contacts
 
 
 @njit

@@ -7,9 +7,9 @@ with the same work per thread (:mod:`granjump.dem.reference_loops`):
 
 - ``compute``: the contact law on a few thousand synthetic contacts per thread, held in the
   core's cache: what T threads give to arithmetic alone;
-- ``bandwidth``: a triad over three arrays of 32 MB per thread, well past a core's cache:
-  what T threads give to a loop that streams memory, as the kick-drift and the rebuild's
-  copies do.
+- ``bandwidth``: a triad over three arrays of 32 MB per thread (1.5 GB at 16 threads), well
+  past a core's cache: what T threads give to a loop that streams memory, as the kick-drift
+  and the rebuild's copies do.
 
 Speed-ups are the best time at one thread over the best at T (best against best: the
 rounds the machine was quiet), beside the median of the rounds' own ratios. A reference's
@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from granjump.dem.reference_loops import bandwidth_loop, compute_loop
+from granjump.dem.reference_loops import bandwidth_loop, compute_loop, synthetic_contacts
 from granjump.dem.threads import get_threads, max_threads, set_threads
 from granjump.errors import InputError
 
@@ -49,9 +49,7 @@ class _References:
     """The two reference loops' data for up to ``n_threads`` threads, and each loop's repeats."""
 
     def __init__(self, n_threads: int, seed: int = 1):
-        rng = np.random.default_rng(seed)
-        self.contacts = np.zeros((n_threads, 3, COMPUTE_CONTACTS))
-        self.contacts[:, :2] = rng.uniform(0.02, 0.03, (2, COMPUTE_CONTACTS))  # every thread the same block
+        self.contacts = synthetic_contacts(n_threads, COMPUTE_CONTACTS, seed)
         self.a = np.zeros((n_threads, BANDWIDTH_LENGTH))
         self.b = np.ones((n_threads, BANDWIDTH_LENGTH))
         self.c = np.ones((n_threads, BANDWIDTH_LENGTH))
