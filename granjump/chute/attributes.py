@@ -20,6 +20,7 @@ from granjump.chute.recycling import reservoir_target
 from granjump.chute.settings import effective_wall_friction
 from granjump.dem import get_threads
 from granjump.fields import COARSE_GRAINING
+from granjump.machine import MACHINE_ATTRIBUTES, machine_attrs
 from granjump.provenance import provenance_attrs
 
 if TYPE_CHECKING:
@@ -123,6 +124,7 @@ ATTRIBUTES = {
     "engine_wall_s": ("s", "wall time inside the engine's steps"),
     "engine_fraction": ("1", "engine_wall_s / wall_time_s"),
     "engine_threads": ("1", "engine threads (granjump simulate --threads; the results do not depend on it)"),
+    **MACHINE_ATTRIBUTES,
     "measure_overlap_max": ("1", "largest overlap over the smaller radius in the last measuring attempt"),
     "measure_overlap_p99_max": ("1", "largest per-period 99th percentile of the overlaps in it"),
     "measure_n_contacts_above_overlap": (
@@ -254,6 +256,7 @@ def outcome_attributes(
         "engine_wall_s": run.engine_wall_s,
         "engine_fraction": run.engine_wall_s / wall_time if wall_time > 0 else math.nan,
         "engine_threads": get_threads(),
+        **machine_attrs(),
     }
     for name in PHASE_NAMES:
         attrs[f"{name}_start_s"] = _finite_or_nan(st.phase_starts.get(name, math.nan))

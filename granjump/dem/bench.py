@@ -19,8 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import time
 
 import numba
@@ -29,6 +27,7 @@ import numpy as np
 from granjump.dem import ContactLaw, EngineOptions, Simulation, Wall, get_threads, max_threads, set_threads
 from granjump.dem.scaling import measure_scaling, scaling_table, thread_counts
 from granjump.errors import InputError
+from granjump.machine import machine_attrs
 
 DIAMETER = 0.04
 POLYDISPERSITY = 0.15
@@ -86,25 +85,10 @@ def chute_scene(
     )
 
 
-def _cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
 def _machine() -> dict:
-    return {
-        "threading_layer": numba.threading_layer() if get_threads() > 1 else "none (serial kernel)",
-        "cpu": _cpu_name(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numba": numba.__version__,
-    }
+    """The threading layer in use and the machine (:func:`granjump.machine.machine_attrs`)."""
+    layer = numba.threading_layer() if get_threads() > 1 else "none (serial kernel)"
+    return {"threading_layer": layer, **machine_attrs()}
 
 
 def bench(n_particles: int, steps: int, settle: int, skin: float, threads: int = 1) -> dict:

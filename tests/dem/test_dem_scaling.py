@@ -72,7 +72,7 @@ def test_bench_scaling_prints_the_table_then_json(small_references, capsys):
     assert lines[0].startswith("N = 200, 1 rounds of 10 steps")
     result = json.loads(lines[-1])
     assert [row["threads"] for row in result["scaling"]] == thread_counts(largest)
-    assert result["cpu_count"] >= 1 and result["settle_steps"] == 10
+    assert result["host_cpu_count"] >= 1 and result["host_cpu"] and result["settle_steps"] == 10
 
 
 def test_scaling_rejects_bad_rounds_and_thread_counts(small_references):
