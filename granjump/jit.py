@@ -27,6 +27,7 @@ _ROOT = Path(__file__).resolve().parent
 _THIS = Path(__file__).resolve()
 #: kernel sources of each package, relative to that package's directory under granjump/
 KERNEL_SOURCES = {
+    "analysis": ("segment_fit.py",),
     "dem": (
         "blocks.py",
         "contact_law.py",

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from granjump.analysis import segment_fit
+
 #: penalty returned for breakpoints outside their allowed range (m², far above any residual sum)
 _OUT_OF_RANGE = 1e30
 #: relative slack on "the ramp is at least one cell long" for breakpoints on cell centres
@@ -158,7 +160,7 @@ def fit_three_segments(
         x_s, x_e = float(breaks[0]), float(breaks[1])
         if not allowed(x_s, x_e):
             return _OUT_OF_RANGE
-        return float(_least_squares(segment_basis(x, x_s, x_e, sloped), h, thinning_only)[1])
+        return segment_fit.profiled_sse(x, h, x_s, x_e, sloped, thinning_only)
 
     simplex = np.array([[best[1], best[2]], [best[1] + 0.5 * cell, best[2]], [best[1], best[2] + 0.5 * cell]])
     result = minimize(

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from granjump.analysis.surface import SurfaceFit, fit_three_segments, mean_surface
+from granjump.analysis import segment_fit
+from granjump.analysis.surface import SurfaceFit, _least_squares, fit_three_segments, mean_surface, segment_basis
 
 CELL = 0.04
 X = (np.arange(110) + 0.5) * CELL + 1.0  # a window 4.4 m long, cells one grain wide
@@ -88,3 +89,23 @@ def test_a_rising_first_segment_is_held_flat_where_the_flow_cannot_thicken():
     free = fit_three_segments(X, h, 3, sloped=True, thinning_only=False)
     assert held.slope_in == 0.0
     assert free.slope_in == pytest.approx(0.02, abs=1e-6)
+
+
+@pytest.mark.parametrize("sloped, thinning_only", [(False, False), (True, False), (True, True)])
+def test_the_compiled_residual_sum_is_the_least_squares_one(sloped, thinning_only):
+    """The Nelder–Mead refinement's compiled residual sum equals numpy's least squares on the same
+    design, at random breakpoints over a noisy jump, with rising and thinning first segments."""
+    rng = np.random.default_rng(7)
+    x = np.arange(0.02, 3.0, 0.04)
+    truth = SurfaceFit(1.1, 1.9, 0.2, 0.55, -0.05, 0.0, 0.0)
+    checked = 0
+    for slope_in in (-0.08, 0.0, 0.06):
+        h = truth.height(x) + slope_in * np.minimum(x - truth.x_start, 0.0) + 0.01 * rng.standard_normal(x.size)
+        for _ in range(40):
+            x_s = rng.uniform(0.2, 2.0)
+            x_e = x_s + rng.uniform(0.05, 0.9)
+            numpy_sse = _least_squares(segment_basis(x, x_s, x_e, sloped), h, thinning_only)[1]
+            compiled = segment_fit.profiled_sse(x, h, x_s, x_e, sloped, thinning_only)
+            assert compiled == pytest.approx(float(numpy_sse), rel=1e-9, abs=1e-15)
+            checked += 1
+    assert checked == 120
