@@ -72,7 +72,9 @@ def _solve_sse(x: np.ndarray, h: np.ndarray, x_start: float, x_end: float, m: in
 
 
 @njit
-def profiled_sse(x: np.ndarray, h: np.ndarray, x_start: float, x_end: float, sloped: bool, thinning_only: bool) -> float:
+def profiled_sse(
+    x: np.ndarray, h: np.ndarray, x_start: float, x_end: float, sloped: bool, thinning_only: bool
+) -> float:
     """Least residual sum of the model with breakpoints (x_start, x_end) over the cells (x, h):
     flat first segment, or ``sloped`` (with ``thinning_only`` a rising first segment is replaced
     by the flat fit)."""
