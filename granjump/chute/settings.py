@@ -267,11 +267,7 @@ class SceneSettings:
 
     # --- phases, in flow-through times of the incline (hold-up mass / inflow) ---
     open_flow_throughs: float = setting(
-        0.2,
-        unit="1",
-        **_POSITIVE,
-        description="length of the open phase, in flow-through times (the deposit against the gate starts "
-        "to flow within it: by 0.2 T its outflow is 0.7-1.05 of the inflow)",
+        0.5, unit="1", **_POSITIVE, description="length of the open phase, in flow-through times"
     )
     steady_window_flow_throughs: float = setting(
         1.0, unit="1", **_POSITIVE, description="the settle phase judges windows this many flow-through times long"
