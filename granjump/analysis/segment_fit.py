@@ -1,4 +1,9 @@
-"""The three-segment surface model's residual sum at fixed breakpoints, compiled.
+"""The three-segment surface model's design rows and its residual sum at fixed breakpoints, compiled.
+
+:func:`basis_row` is the one home of the model's design row; :func:`fill_basis` lays rows out
+for :func:`granjump.analysis.surface.segment_basis` (the grid search, the final fit and
+:meth:`~granjump.analysis.surface.SurfaceFit.height`), and :func:`profiled_sse` uses it inside
+its loops.
 
 The Nelder–Mead refinement of :func:`granjump.analysis.surface.fit_three_segments` evaluates the
 profiled residual sum some sixty times per fit and a run's analysis fits about two hundred
@@ -18,14 +23,23 @@ from granjump.jit import njit
 
 
 @njit
-def _basis_row(x: float, x_start: float, x_end: float, out: np.ndarray) -> None:
-    """The design row at x: (1 − ramp, ramp, max(x − x_e, 0), min(x − x_s, 0)), ramp clipped to [0, 1]."""
+def basis_row(x: float, x_start: float, x_end: float) -> tuple[float, float, float, float]:
+    """The design row at x for breakpoints x_s < x_e, in (h_in, h_end, s_out, s_in):
+    (1 − ramp, ramp, max(x − x_e, 0), min(x − x_s, 0)), ramp = (x − x_s)/(x_e − x_s) clipped to [0, 1]."""
     ramp = (x - x_start) / (x_end - x_start)
     ramp = min(max(ramp, 0.0), 1.0)
-    out[0] = 1.0 - ramp
-    out[1] = ramp
-    out[2] = max(x - x_end, 0.0)
-    out[3] = min(x - x_start, 0.0)
+    return 1.0 - ramp, ramp, max(x - x_end, 0.0), min(x - x_start, 0.0)
+
+
+@njit
+def fill_basis(x: np.ndarray, x_start: np.ndarray, x_end: np.ndarray, out: np.ndarray) -> None:
+    """The design rows (:func:`basis_row`) of the cells ``x`` (n) for each pair p of breakpoints
+    (x_start[p], x_end[p]) into ``out`` (k, n, 4); a breakpoint array of one element serves every pair."""
+    for p in range(out.shape[0]):
+        x_s = x_start[0] if x_start.size == 1 else x_start[p]
+        x_e = x_end[0] if x_end.size == 1 else x_end[p]
+        for k in range(x.size):
+            out[p, k, 0], out[p, k, 1], out[p, k, 2], out[p, k, 3] = basis_row(x[k], x_s, x_e)
 
 
 @njit
@@ -33,9 +47,8 @@ def _solve_sse(x: np.ndarray, h: np.ndarray, x_start: float, x_end: float, m: in
     """Residual sum and the last coefficient of the least-squares fit on the first ``m`` columns
     (m = 3 flat, 4 sloped); (inf, 0) for a singular system."""
     a = np.zeros((4, 5))  # the normal equations, right-hand side in the last column
-    row = np.empty(4)
     for k in range(x.size):
-        _basis_row(x[k], x_start, x_end, row)
+        row = basis_row(x[k], x_start, x_end)
         for i in range(m):
             for j in range(m):
                 a[i, j] += row[i] * row[j]
@@ -62,7 +75,7 @@ def _solve_sse(x: np.ndarray, h: np.ndarray, x_start: float, x_end: float, m: in
         coeffs[i] = total / a[i, i]
     sse = 0.0
     for k in range(x.size):
-        _basis_row(x[k], x_start, x_end, row)
+        row = basis_row(x[k], x_start, x_end)
         model = 0.0
         for i in range(m):
             model += row[i] * coeffs[i]

@@ -71,17 +71,18 @@ def mean_surface(free_surface: np.ndarray, min_occupied_fraction: float) -> np.n
     return np.where(enough, total / np.maximum(occupied, 1), np.nan)
 
 
-def segment_basis(x: np.ndarray, x_start: float, x_end: float, sloped: bool = False) -> np.ndarray:
-    """The design matrix of the model for breakpoints x_s < x_e: (n, 3) in (h_in, h_end, s_out),
-    or with ``sloped`` (n, 4) in (h_in, h_end, s_out, s_in)."""
-    ramp = np.clip((x - x_start) / (x_end - x_start), 0.0, 1.0)
-    basis = np.empty((*ramp.shape, 4 if sloped else 3))
-    basis[..., 0] = 1.0 - ramp
-    basis[..., 1] = ramp
-    basis[..., 2] = np.maximum(x - x_end, 0.0)
-    if sloped:
-        basis[..., 3] = np.minimum(x - x_start, 0.0)
-    return basis
+def segment_basis(x: np.ndarray, x_start, x_end, sloped: bool = False) -> np.ndarray:
+    """The design matrix of the model (:func:`segment_fit.basis_row`) over the cells x: for one pair
+    of breakpoints x_s < x_e, (..., 3) in (h_in, h_end, s_out), or with ``sloped`` (..., 4) in
+    (h_in, h_end, s_out, s_in), over x's shape; for 1-D arrays of pairs (either may be one
+    value), a stack (k, n, 3 or 4) over the 1-D cells x."""
+    x = np.asarray(x, dtype=float)
+    starts = np.atleast_1d(np.asarray(x_start, dtype=float))
+    ends = np.atleast_1d(np.asarray(x_end, dtype=float))
+    rows = np.empty((max(starts.size, ends.size), x.size, 4))
+    segment_fit.fill_basis(x.ravel(), starts, ends, rows)
+    basis = rows if np.ndim(x_start) or np.ndim(x_end) else rows[0].reshape(*x.shape, 4)
+    return basis if sloped else np.ascontiguousarray(basis[..., :3])
 
 
 def _solve(basis: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -148,7 +149,7 @@ def fit_three_segments(
         candidates = ends[ends - x_s >= cell * (1.0 - _CELL_SLACK)]
         if candidates.size == 0:
             continue
-        basis = segment_basis(x[None, :], x_s, candidates[:, None], sloped)
+        basis = segment_basis(x, x_s, candidates, sloped)
         _, sse = _least_squares(basis, h, thinning_only)
         i = int(np.argmin(sse))
         if sse[i] < best[0]:

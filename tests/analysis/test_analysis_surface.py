@@ -109,3 +109,22 @@ def test_the_compiled_residual_sum_is_the_least_squares_one(sloped, thinning_onl
             assert compiled == pytest.approx(float(numpy_sse), rel=1e-9, abs=1e-15)
             checked += 1
     assert checked == 120
+
+
+def test_the_design_matrix_is_the_three_segment_model():
+    """segment_basis, one pair of breakpoints or a stack of them, is the model written out: level
+    h_in, a straight ramp to h_end, a straight outgoing surface of slope s_out, and the sloped
+    first segment's s_in (x − x_s) upstream of the toe."""
+    x = np.arange(0.02, 3.0, 0.04)
+    x_s, ends = 1.1, np.array([1.5, 1.9, 2.6])
+    for x_e in ends:
+        ramp = np.clip((x - x_s) / (x_e - x_s), 0.0, 1.0)
+        expected = np.column_stack([1.0 - ramp, ramp, np.maximum(x - x_e, 0.0), np.minimum(x - x_s, 0.0)])
+        np.testing.assert_array_equal(segment_basis(x, x_s, x_e, sloped=True), expected)
+        np.testing.assert_array_equal(segment_basis(x, x_s, x_e), expected[:, :3])
+    stack = segment_basis(x, x_s, ends, sloped=True)
+    assert stack.shape == (ends.size, x.size, 4)
+    for p, x_e in enumerate(ends):
+        np.testing.assert_array_equal(stack[p], segment_basis(x, x_s, x_e, sloped=True))
+    grid = x[:74].reshape(2, -1)  # SurfaceFit.height keeps the shape of its positions
+    assert segment_basis(grid, x_s, 1.9, sloped=True).shape == (*grid.shape, 4)
